@@ -1,0 +1,35 @@
+"""ament_python / pip packaging for drill_sim_ros."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "drill_sim_ros"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*", "bench"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
+    ],
+    install_requires=["setuptools", "numpy", "scipy", "mcap", "matplotlib", "PyYAML"],
+    zip_safe=True,
+    maintainer="drill_sim_ros maintainers",
+    maintainer_email="maintainers@drill-sim.org",
+    description="Torsional stick-slip drill-string simulator for ROS 2 Jazzy.",
+    license="Apache-2.0",
+    python_requires=">=3.10",
+    entry_points={
+        "console_scripts": [
+            "drill-sim = drill_sim_ros.cli:main",
+            "rig = drill_sim_ros.rig_node:main",
+            "controller = drill_sim_ros.controller_node:main",
+            "recorder = drill_sim_ros.recorder_node:main",
+            "replay = drill_sim_ros.replay_node:main",
+        ],
+    },
+)
