@@ -1,0 +1,9 @@
+"""Pure physics core (numpy/scipy/numba; no ROS): chain, friction, drive, integrator, model."""
+
+from .config import PARAMETERS, SPECS, ParamSpec, RigConfig
+from .errors import ConfigError
+from .integrator import OUTPUT_FIELDS
+from .model import Commands, Outputs, RigModel
+
+__all__ = ["OUTPUT_FIELDS", "PARAMETERS", "SPECS", "Commands", "ConfigError", "Outputs",
+           "ParamSpec", "RigConfig", "RigModel"]

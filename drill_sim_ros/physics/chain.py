@@ -1,0 +1,113 @@
+"""The lumped torsional chain: N+1 inertias (0 = top drive, N = bit) joined by N springs.
+
+Spring i joins inertia i and i+1 and carries tau_i = k_i (phi_i - phi_{i+1})
++ c_i (w_i - w_{i+1}) (N·m); every inertia also has an absolute damper g_i to ground.
+N = 1 is the paper's two-inertia model, eq. (6).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError
+
+
+@dataclass(frozen=True, eq=False)
+class Chain:
+    """Lumped parameters in SI units: kg·m², N·m/rad, N·m·s/rad."""
+
+    inertia: np.ndarray  # (N+1,)
+    stiffness: np.ndarray  # (N,)
+    damping: np.ndarray  # (N,) relative
+    ground_damping: np.ndarray  # (N+1,) absolute
+
+    @property
+    def elements(self) -> int:
+        """Number of springs N."""
+        return len(self.stiffness)
+
+    def as_dict(self) -> dict[str, list[float]]:
+        """Plain lists, as ``drill-sim params`` prints them."""
+        return {
+            "inertia": self.inertia.tolist(),
+            "stiffness": self.stiffness.tolist(),
+            "damping": self.damping.tolist(),
+            "ground_damping": self.ground_damping.tolist(),
+        }
+
+
+def chain_from_lumped(inertia: Sequence[float], stiffness: Sequence[float],
+                      damping: Sequence[float], ground_damping: Sequence[float]) -> Chain:
+    """Check an explicit element list (``string.model: lumped``) and build the chain."""
+    n = len(inertia)
+    if n < 2:
+        raise ConfigError("string.inertia", f"needs at least 2 values (top drive, bit), got {n}")
+    for name, values, length in (("string.stiffness", stiffness, n - 1),
+                                 ("string.damping", damping, n - 1),
+                                 ("string.ground_damping", ground_damping, n)):
+        if len(values) != length:
+            raise ConfigError(name, f"needs {length} values for {n} inertias, got {len(values)}")
+    for name, values, strict in (("string.inertia", inertia, True),
+                                 ("string.stiffness", stiffness, True),
+                                 ("string.damping", damping, False),
+                                 ("string.ground_damping", ground_damping, False)):
+        for i, value in enumerate(values):
+            if not math.isfinite(value) or value < 0 or (strict and value == 0):
+                need = "> 0" if strict else ">= 0"
+                raise ConfigError(name, f"value {i} must be {need}, got {value:g}")
+    return Chain(np.array(inertia, dtype=float), np.array(stiffness, dtype=float),
+                 np.array(damping, dtype=float), np.array(ground_damping, dtype=float))
+
+
+def polar_moment(outer: float, inner: float) -> float:
+    """Polar second moment of area of a tube, pi/32 (D^4 - d^4), m^4."""
+    return math.pi / 32.0 * (outer**4 - inner**4)
+
+
+def chain_from_geometry(*, length: float, pipe_outer_diameter: float, pipe_inner_diameter: float,
+                        collar_length: float, collar_outer_diameter: float,
+                        collar_inner_diameter: float, shear_modulus: float, density: float,
+                        bit_inertia: float, damping_per_length: float, elements: int,
+                        drive_inertia: float) -> Chain:
+    """Chain from pipe geometry (``string.model: geometry``).
+
+    N = 1 is exactly eqs (1)-(3): J2 = rho (L1/3 Ip + L2 Ic) + J_bit, C = G Ip / L1, and
+    b = b_f L1 / 3 on both inertias (eq. (6)). For N > 1 the pipe is cut into N equal
+    segments (k = N G Ip / L1, so the total compliance L1/(G Ip) is kept), each segment's
+    inertia rho Ip L1/N and ground damping b_f L1/N split half to each end node (so the
+    pipe's total inertia is kept); the rigid collar and the bit join the last node.
+    """
+    for name, value in (("string.length", length), ("string.shear_modulus", shear_modulus),
+                        ("string.density", density), ("drive.inertia", drive_inertia),
+                        ("string.pipe_outer_diameter", pipe_outer_diameter)):
+        if value <= 0:
+            raise ConfigError(name, f"must be > 0, got {value:g}")
+    if pipe_inner_diameter >= pipe_outer_diameter:
+        raise ConfigError("string.pipe_inner_diameter",
+                          f"must be smaller than string.pipe_outer_diameter "
+                          f"({pipe_outer_diameter:g} m), got {pipe_inner_diameter:g} m")
+    if collar_length > 0 and collar_inner_diameter >= collar_outer_diameter:
+        raise ConfigError("string.collar_inner_diameter",
+                          f"must be smaller than string.collar_outer_diameter "
+                          f"({collar_outer_diameter:g} m), got {collar_inner_diameter:g} m")
+    ip = polar_moment(pipe_outer_diameter, pipe_inner_diameter)
+    collar = density * collar_length * polar_moment(collar_outer_diameter, collar_inner_diameter)
+    n = elements
+    if n == 1:
+        j_bit = density * length / 3.0 * ip + collar + bit_inertia
+        b = damping_per_length * length / 3.0
+        return Chain(np.array([drive_inertia, j_bit]), np.array([shear_modulus * ip / length]),
+                     np.zeros(1), np.array([b, b]))
+    seg_inertia = density * ip * length / n
+    seg_damping = damping_per_length * length / n
+    inertia = np.full(n + 1, seg_inertia)
+    inertia[0] = inertia[-1] = seg_inertia / 2.0
+    inertia[0] += drive_inertia
+    inertia[-1] += collar + bit_inertia
+    ground = np.full(n + 1, seg_damping)
+    ground[0] = ground[-1] = seg_damping / 2.0
+    return Chain(inertia, np.full(n, shear_modulus * ip * n / length), np.zeros(n), ground)

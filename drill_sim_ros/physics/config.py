@@ -1,0 +1,241 @@
+"""The rig's parameters: names, types, units, defaults and ranges, and their validation.
+
+One table, ``PARAMETERS``, is the public interface shared by the ``rig`` node (which declares
+its ROS parameters from it), ``drill-sim`` and the parameter files in ``config/``. With no
+file at all the defaults are the paper's case (Table 1 text values, top drive at 50 rad/s).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from .chain import Chain, chain_from_geometry, chain_from_lumped
+from .drive import DRIVE_MODES, DriveParams
+from .errors import ConfigError
+from .friction import FrictionParams
+
+__all__ = ["PARAMETERS", "SPECS", "ConfigError", "ParamSpec", "RigConfig", "validate_values"]
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One parameter: ``kind`` is double, integer, bool, string or double_array."""
+
+    name: str
+    kind: str
+    default: Any
+    unit: str
+    description: str
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+    structural: bool = False  # fixed while running: applied by ~/reset only
+    scope: str = "physics"  # "physics": in RigConfig; "node": the rig node's own
+
+
+def _p(*args: Any, **kw: Any) -> ParamSpec:
+    return ParamSpec(*args, **kw)
+
+
+INF = math.inf
+
+PARAMETERS: tuple[ParamSpec, ...] = (
+    _p("rate_hz", "double", 1000.0, "Hz", "physics step rate (step size 1/rate_hz)",
+       1.0, 100000.0, structural=True),
+    # Drill string (eqs (1)-(3) or explicit lumped elements).
+    _p("string.model", "string", "lumped", "", "how the string is given: lumped or geometry",
+       choices=("lumped", "geometry"), structural=True),
+    _p("string.inertia", "double_array", [2900.0, 388.0], "kg*m^2",
+       "lumped: N+1 inertias, top drive first, bit last", structural=True),
+    _p("string.stiffness", "double_array", [432.0], "N*m/rad",
+       "lumped: N torsional spring stiffnesses, top to bottom", structural=True),
+    _p("string.damping", "double_array", [0.0], "N*m*s/rad",
+       "lumped: N relative (spring-parallel) dampers", structural=True),
+    _p("string.ground_damping", "double_array", [18.0, 18.0], "N*m*s/rad",
+       "lumped: N+1 absolute dampers to ground (b of eq. (6))", structural=True),
+    _p("string.length", "double", 2500.0, "m", "geometry: drill-pipe length L1",
+       0.0, INF, structural=True),
+    _p("string.pipe_outer_diameter", "double", 0.127, "m", "geometry: pipe outer diameter",
+       0.0, INF, structural=True),
+    _p("string.pipe_inner_diameter", "double", 0.108, "m", "geometry: pipe inner diameter",
+       0.0, INF, structural=True),
+    _p("string.collar_length", "double", 429.0, "m", "geometry: drill-collar length L2",
+       0.0, INF, structural=True),
+    _p("string.collar_outer_diameter", "double", 0.180, "m",
+       "geometry: collar outer diameter", 0.0, INF, structural=True),
+    _p("string.collar_inner_diameter", "double", 0.103, "m",
+       "geometry: collar inner diameter", 0.0, INF, structural=True),
+    _p("string.shear_modulus", "double", 7.96e10, "Pa", "geometry: shear modulus G",
+       0.0, INF, structural=True),
+    _p("string.density", "double", 7800.0, "kg/m^3", "geometry: steel density rho",
+       0.0, INF, structural=True),
+    _p("string.bit_inertia", "double", 1.0, "kg*m^2", "geometry: bit inertia J_bit",
+       0.0, INF, structural=True),
+    _p("string.damping_per_length", "double", 0.0216, "N*m*s/rad/m",
+       "geometry: viscous damping per metre b_f (eq. (2))", 0.0, INF, structural=True),
+    _p("string.elements", "integer", 1, "", "geometry: number of pipe elements N",
+       1, 2000, structural=True),
+    # Top drive.
+    _p("drive.mode", "string", "ideal_speed", "",
+       "top drive: ideal_speed, pi_speed or torque", choices=DRIVE_MODES, structural=True),
+    _p("drive.inertia", "double", 2900.0, "kg*m^2", "geometry: top-drive inertia J1",
+       0.0, INF, structural=True),
+    _p("drive.speed_setpoint", "double", 50.0, "rad/s", "initial top-drive speed setpoint",
+       -INF, INF),
+    _p("drive.torque", "double", 0.0, "N*m", "initial motor torque command (torque mode)",
+       -INF, INF),
+    _p("drive.kp", "double", 38000.0, "N*m*s/rad", "pi_speed: proportional gain", 0.0, INF),
+    _p("drive.ki", "double", 100000.0, "N*m/rad", "pi_speed: integral gain", 0.0, INF),
+    _p("drive.torque_limit", "double", 100000.0, "N*m", "motor torque limit (|M| <=)",
+       0.0, INF),
+    _p("drive.max_speed", "double", 100.0, "rad/s", "largest accepted |speed setpoint|",
+       0.0, INF),
+    # Bit friction, eqs (4)-(5).
+    _p("friction.static_torque", "double", 57950.0, "N*m", "Ma: static friction torque",
+       0.0, INF),
+    _p("friction.coulomb_torque", "double", 37000.0, "N*m", "M0: Coulomb friction torque",
+       0.0, INF),
+    _p("friction.stribeck_speed", "double", 1.0, "rad/s", "ws: Stribeck speed", 0.0, INF),
+    _p("friction.stribeck_exponent", "double", 1.0, "", "sigma: Stribeck exponent",
+       0.1, 4.0),
+    _p("friction.bit_radius", "double", 0.0, "m",
+       "R > 0: friction from WOB, Ma = mu_s*R*WOB, M0 = mu_c*R*WOB", 0.0, INF),
+    _p("friction.static_coefficient", "double", 0.8, "", "mu_s (with bit_radius > 0)",
+       0.0, INF),
+    _p("friction.coulomb_coefficient", "double", 0.5, "", "mu_c (with bit_radius > 0)",
+       0.0, INF),
+    _p("friction.wob", "double", 100000.0, "N", "weight on bit (with bit_radius > 0)",
+       0.0, INF),
+    # The rig node's own (validated here so that drill-sim and the node agree on a file).
+    _p("publish_rate_hz", "double", 100.0, "Hz", "output publish rate (<= rate_hz)",
+       0.0, 100000.0, scope="node"),
+    _p("real_time_factor", "double", 1.0, "", "sim time per wall time; 0 = as fast as possible",
+       0.0, 1000.0, scope="node"),
+    _p("lockstep", "bool", False, "", "advance one publish period per command message",
+       scope="node", structural=True),
+    _p("publish_clock", "bool", True, "", "publish /clock with sim time", scope="node"),
+    _p("use_sim_time", "bool", False, "", "rclpy's; the rig is the clock source",
+       scope="node"),
+)
+
+SPECS: dict[str, ParamSpec] = {spec.name: spec for spec in PARAMETERS}
+_GEOMETRY = [s.name for s in PARAMETERS if s.name.startswith("string.") and s.kind != "double_array"
+             and s.name != "string.model"]
+
+
+def _coerce(spec: ParamSpec, value: Any) -> Any:
+    """Check one value's type, finiteness and range; return it in its canonical type."""
+    name = spec.name
+    if spec.kind == "double":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(name, f"expected a number ({spec.unit or 'no unit'}), "
+                                    f"got {type(value).__name__} {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(name, f"must be finite, got {value}")
+    elif spec.kind == "integer":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(name, f"expected an integer, got {type(value).__name__} {value!r}")
+    elif spec.kind == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(name, f"expected true or false, got {value!r}")
+        return value
+    elif spec.kind == "string":
+        if not isinstance(value, str):
+            raise ConfigError(name, f"expected a string, got {value!r}")
+        if spec.choices and value not in spec.choices:
+            raise ConfigError(name, f"must be one of {', '.join(spec.choices)}, got {value!r}")
+        return value
+    elif spec.kind == "double_array":
+        if not isinstance(value, (list, tuple)) or not value:
+            raise ConfigError(name, f"expected a non-empty list of numbers, got {value!r}")
+        out = []
+        for item in value:
+            if isinstance(item, bool) or not isinstance(item, (int, float)):
+                raise ConfigError(name, f"expected numbers, got {item!r}")
+            if not math.isfinite(item):
+                raise ConfigError(name, f"values must be finite, got {item}")
+            out.append(float(item))
+        return out
+    if spec.low is not None and value < spec.low:
+        raise ConfigError(name, f"must be >= {spec.low:g}, got {value:g}")
+    if spec.high is not None and value > spec.high:
+        raise ConfigError(name, f"must be <= {spec.high:g}, got {value:g}")
+    return value
+
+
+def validate_values(values: Mapping[str, Any]) -> dict[str, Any]:
+    """Type- and range-check named values; unknown names are errors. Returns coerced copies."""
+    out = {}
+    for name, value in values.items():
+        spec = SPECS.get(name)
+        if spec is None:
+            raise ConfigError(name, "unknown parameter")
+        out[name] = _coerce(spec, value)
+    return out
+
+
+@dataclass(frozen=True)
+class RigConfig:
+    """A validated rig configuration: the full parameter map and the model derived from it."""
+
+    values: dict[str, Any]
+    chain: Chain = field(repr=False)
+    friction: FrictionParams
+    drive: DriveParams
+
+    @property
+    def rate_hz(self) -> float:
+        """Physics step rate, Hz."""
+        return self.values["rate_hz"]
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any] | None = None) -> RigConfig:
+        """Defaults overridden by ``params`` (flat ROS names); raises ConfigError."""
+        values = {spec.name: spec.default for spec in PARAMETERS}
+        values.update(validate_values(params or {}))
+        return cls._build(values)
+
+    def with_updates(self, params: Mapping[str, Any]) -> RigConfig:
+        """A copy with some values changed, re-validated as a whole."""
+        values = dict(self.values)
+        values.update(validate_values(params))
+        return self._build(values)
+
+    def structural_differences(self, other: RigConfig) -> list[str]:
+        """Names of structural parameters whose values differ from ``other``'s."""
+        return [s.name for s in PARAMETERS
+                if s.structural and self.values[s.name] != other.values[s.name]]
+
+    @classmethod
+    def _build(cls, v: dict[str, Any]) -> RigConfig:
+        if v["string.model"] == "lumped":
+            chain = chain_from_lumped(v["string.inertia"], v["string.stiffness"],
+                                      v["string.damping"], v["string.ground_damping"])
+        else:
+            chain = chain_from_geometry(**{n.split(".", 1)[1]: v[n] for n in _GEOMETRY},
+                                        drive_inertia=v["drive.inertia"])
+        friction = FrictionParams(
+            static_torque=v["friction.static_torque"],
+            coulomb_torque=v["friction.coulomb_torque"],
+            stribeck_speed=v["friction.stribeck_speed"],
+            stribeck_exponent=v["friction.stribeck_exponent"],
+            bit_radius=v["friction.bit_radius"],
+            static_coefficient=v["friction.static_coefficient"],
+            coulomb_coefficient=v["friction.coulomb_coefficient"],
+            wob=v["friction.wob"],
+        )
+        friction.check()
+        drive = DriveParams(
+            mode=v["drive.mode"], kp=v["drive.kp"], ki=v["drive.ki"],
+            torque_limit=v["drive.torque_limit"], max_speed=v["drive.max_speed"],
+        )
+        drive.check_speed("drive.speed_setpoint", v["drive.speed_setpoint"])
+        drive.check_torque("drive.torque", v["drive.torque"])
+        if v["publish_rate_hz"] <= 0.0 or v["publish_rate_hz"] > v["rate_hz"]:
+            raise ConfigError("publish_rate_hz", f"must be in (0, rate_hz = {v['rate_hz']:g}], "
+                                                 f"got {v['publish_rate_hz']:g}")
+        return cls(values=v, chain=chain, friction=friction, drive=drive)

@@ -1,0 +1,54 @@
+"""Bit friction: the Stribeck curve of eq. (5) and the static (stick) limit of eq. (4)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from numba import njit
+
+from .errors import ConfigError
+
+
+@njit(cache=True)
+def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
+                       sigma: float) -> float:
+    """|m_f| of eq. (5) at bit speed ``speed`` >= 0 (rad/s): M0 + (Ma - M0) e^{-(w/ws)^sigma}."""
+    return coulomb + (static - coulomb) * math.exp(-((speed / ws) ** sigma))
+
+
+@dataclass(frozen=True)
+class FrictionParams:
+    """Friction parameters; with ``bit_radius`` > 0 the torques come from weight on bit."""
+
+    static_torque: float  # Ma, N·m
+    coulomb_torque: float  # M0, N·m
+    stribeck_speed: float  # ws, rad/s
+    stribeck_exponent: float  # sigma
+    bit_radius: float = 0.0  # R, m
+    static_coefficient: float = 0.8  # mu_s
+    coulomb_coefficient: float = 0.5  # mu_c
+    wob: float = 0.0  # weight on bit, N
+
+    def torques(self, wob: float | None = None) -> tuple[float, float]:
+        """(Ma, M0) in N·m: given, or mu·R·WOB when ``bit_radius`` > 0."""
+        if self.bit_radius <= 0.0:
+            return self.static_torque, self.coulomb_torque
+        w = self.wob if wob is None else wob
+        return (self.static_coefficient * self.bit_radius * w,
+                self.coulomb_coefficient * self.bit_radius * w)
+
+    def check(self) -> None:
+        """Raise ConfigError unless Ma >= M0 >= 0 and ws > 0."""
+        if self.stribeck_speed <= 0.0:
+            raise ConfigError("friction.stribeck_speed", "must be > 0")
+        if self.bit_radius > 0.0:
+            if self.coulomb_coefficient > self.static_coefficient:
+                raise ConfigError("friction.coulomb_coefficient",
+                                  f"must not exceed friction.static_coefficient "
+                                  f"({self.static_coefficient:g}), "
+                                  f"got {self.coulomb_coefficient:g}")
+        elif self.coulomb_torque > self.static_torque:
+            raise ConfigError("friction.coulomb_torque",
+                              f"must not exceed friction.static_torque "
+                              f"({self.static_torque:g} N*m), got {self.coulomb_torque:g} N*m")

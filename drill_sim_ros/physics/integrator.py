@@ -1,0 +1,265 @@
+"""Fixed-step, event-locating integrator for the torsional chain with bit stick-slip.
+
+The state vector is ``x = [phi_0..phi_N, w_0..w_N, z]`` (rad, rad/s, and z = ∫(w_sp - w_0) dt
+for the PI drive, rad). The bit is in one of three modes: slipping forward (+1), slipping
+backward (-1) or stuck (0). Within a mode the right-hand side is smooth: in slip the sign of
+the friction of eq. (5) is fixed for the whole segment, and in stick the bit is clamped
+(w_N = 0 exactly, friction = the string's torque, eq. (4)). Each fixed step of ``dt`` is
+split into ``nsub`` classical RK4 substeps; when a substep ends past an event (the bit speed
+reaching zero, or the string torque on a stuck bit exceeding Ma) the event instant inside the
+substep is found by Illinois regula falsi on the RK4 step length, the mode is switched there,
+and the rest of the substep is integrated in the new mode. Everything is deterministic: the
+same inputs give bit-identical outputs, whether the steps are taken one at a time or in
+blocks.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .drive import IDEAL_SPEED, PI_SPEED, TORQUE
+from .friction import stribeck_magnitude
+
+#: Columns of an output row, SI units (s, rad, rad/s, N·m; ``stuck`` is 1.0 or 0.0).
+OUTPUT_FIELDS = (
+    "time", "top_drive_angle", "top_drive_speed", "bit_angle", "bit_speed",
+    "string_torque", "friction_torque", "bit_torque", "motor_torque", "stuck",
+)
+N_OUT = len(OUTPUT_FIELDS)
+
+# Layout of the ``fr`` (friction) and ``ctl`` (drive and commands) parameter vectors.
+F_STATIC, F_COULOMB, F_WS, F_SIGMA = range(4)
+C_KP, C_KI, C_LIMIT, C_SPEED, C_TORQUE, C_JUMP = range(6)
+N_CTL = 6
+MAX_EVENTS_PER_SUBSTEP = 8
+THETA_TOLERANCE = 1e-13
+
+
+@njit(cache=True)
+def _motor_torque(x, n, drive, ctl):
+    """Motor torque M (N·m) for the PI and torque drives (ideal speed: unused)."""
+    if drive == TORQUE:
+        return ctl[C_TORQUE]
+    if drive == PI_SPEED:
+        u = ctl[C_KP] * (ctl[C_SPEED] - x[n]) + ctl[C_KI] * x[2 * n]
+        return min(max(u, -ctl[C_LIMIT]), ctl[C_LIMIT])
+    return 0.0
+
+
+@njit(cache=True)
+def _rhs(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx):
+    """dx/dt in mode ``mode``: eq. (6) generalised to N springs."""
+    n = inertia.shape[0]
+    prev = _motor_torque(x, n, drive, ctl)
+    for i in range(n):
+        tau = 0.0
+        if i < n - 1:
+            tau = stiffness[i] * (x[i] - x[i + 1]) + damping[i] * (x[n + i] - x[n + i + 1])
+        dx[i] = x[n + i]
+        dx[n + i] = (prev - tau - ground[i] * x[n + i]) / inertia[i]
+        prev = tau
+    b = n - 1
+    if mode == 0:
+        dx[b] = 0.0
+        dx[n + b] = 0.0
+    else:
+        s = float(mode)
+        v = max(s * x[n + b], 0.0)
+        f = stribeck_magnitude(v, fr[F_STATIC], fr[F_COULOMB], fr[F_WS], fr[F_SIGMA])
+        dx[n + b] -= s * f / inertia[b]
+    dx[2 * n] = 0.0
+    if drive == IDEAL_SPEED:
+        dx[n] = 0.0
+    elif drive == PI_SPEED:
+        e = ctl[C_SPEED] - x[n]
+        u = ctl[C_KP] * e + ctl[C_KI] * x[2 * n]
+        lim = ctl[C_LIMIT]
+        if not ((u > lim and e > 0.0) or (u < -lim and e < 0.0)):  # anti-windup
+            dx[2 * n] = e
+
+
+@njit(cache=True)
+def _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, out):
+    """One classical RK4 step of length ``h`` from ``x`` into ``out`` (work: 5 rows)."""
+    m = x.shape[0]
+    k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
+    _rhs(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, k1)
+    for j in range(m):
+        tmp[j] = x[j] + 0.5 * h * k1[j]
+    _rhs(tmp, mode, inertia, stiffness, damping, ground, fr, drive, ctl, k2)
+    for j in range(m):
+        tmp[j] = x[j] + 0.5 * h * k2[j]
+    _rhs(tmp, mode, inertia, stiffness, damping, ground, fr, drive, ctl, k3)
+    for j in range(m):
+        tmp[j] = x[j] + h * k3[j]
+    _rhs(tmp, mode, inertia, stiffness, damping, ground, fr, drive, ctl, k4)
+    for j in range(m):
+        out[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@njit(cache=True)
+def bit_load(x, stiffness, damping, n):
+    """Torque the string applies to the bit with the bit held still (N·m), eq. (4)'s M_e."""
+    b = n - 1
+    return stiffness[b - 1] * (x[b - 1] - x[b]) + damping[b - 1] * x[n + b - 1]
+
+
+@njit(cache=True)
+def _event(x, mode, stiffness, damping, n, static):
+    """Event function: > 0 inside the mode, crosses zero at its end."""
+    if mode != 0:
+        return mode * x[2 * n - 1]
+    return static - abs(bit_load(x, stiffness, damping, n))
+
+
+@njit(cache=True)
+def _ended(ev, mode):
+    """Whether event value ``ev`` means the mode has ended (the stick limit is |M_e| > Ma)."""
+    return ev <= 0.0 if mode != 0 else ev < 0.0
+
+
+@njit(cache=True)
+def _next_mode(x, mode, stiffness, damping, n, static):
+    """Mode after an event at state ``x`` (clamps the bit speed to 0.0 when it stops)."""
+    if mode != 0:
+        x[2 * n - 1] = 0.0
+    load = bit_load(x, stiffness, damping, n)
+    if mode != 0 and abs(load) <= static:
+        return 0
+    return 1 if load > 0.0 else -1
+
+
+@njit(cache=True)
+def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work,
+            trial, probe):
+    """Event time as a fraction theta of ``h``; ``trial`` gets the state just past it."""
+    n = inertia.shape[0]
+    lo, flo, hi, fhi = 0.0, f0, 1.0, f1
+    side = 0
+    while hi - lo > THETA_TOLERANCE:
+        theta = hi - fhi * (hi - lo) / (fhi - flo)
+        if not (lo < theta < hi):
+            theta = 0.5 * (lo + hi)
+        _rk4(x, theta * h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work,
+             probe)
+        f = _event(probe, mode, stiffness, damping, n, fr[F_STATIC])
+        if _ended(f, mode):
+            hi, fhi = theta, f
+            trial[:] = probe
+            if side == -1:
+                flo *= 0.5
+            side = -1
+            if f == 0.0:
+                break
+        else:
+            lo, flo = theta, f
+            if side == 1:
+                fhi *= 0.5
+            side = 1
+    return hi
+
+
+@njit(cache=True)
+def write_outputs(x, mode, time, inertia, stiffness, damping, ground, fr, drive, ctl, dt, row):
+    """Fill one output row (OUTPUT_FIELDS) from the state at ``time``; eq. (8)."""
+    n = inertia.shape[0]
+    b = n - 1
+    surface = stiffness[0] * (x[0] - x[1]) + damping[0] * (x[n] - x[n + 1])
+    at_bit = stiffness[b - 1] * (x[b - 1] - x[b]) + damping[b - 1] * (x[n + b - 1] - x[n + b])
+    if mode == 0:
+        friction = at_bit
+    else:
+        friction = mode * stribeck_magnitude(abs(x[n + b]), fr[F_STATIC], fr[F_COULOMB],
+                                             fr[F_WS], fr[F_SIGMA])
+    if drive == IDEAL_SPEED:
+        # Torque that keeps the top drive on its setpoint: string + ground damping, plus
+        # the inertial torque of this step's setpoint change averaged over the step.
+        motor = surface + ground[0] * x[n] + inertia[0] * ctl[C_JUMP] / dt
+    else:
+        motor = _motor_torque(x, n, drive, ctl)
+    row[0] = time
+    row[1] = x[0]
+    row[2] = x[n]
+    row[3] = x[b]
+    row[4] = x[n + b]
+    row[5] = surface
+    row[6] = friction
+    row[7] = at_bit - friction
+    row[8] = motor
+    row[9] = 1.0 if mode == 0 else 0.0
+
+
+@njit(cache=True)
+def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, nsub, nsteps,
+            every, step0, out, work):
+    """Integrate ``nsteps`` steps of ``dt`` from step number ``step0``; return the new mode.
+
+    Commands in ``ctl`` are held over the steps. A row of ``out`` is written after each step
+    whose number (counted from t = 0) is a multiple of ``every``. ``work`` has 8 rows.
+    """
+    n = inertia.shape[0]
+    h = dt / nsub
+    trial, probe = work[5], work[6]
+    static = fr[F_STATIC]
+    row = 0
+    for s in range(nsteps):
+        ctl[C_JUMP] = 0.0
+        if drive == IDEAL_SPEED:
+            ctl[C_JUMP] = ctl[C_SPEED] - x[n]
+            x[n] = ctl[C_SPEED]
+        if mode == 0 and _ended(_event(x, 0, stiffness, damping, n, static), 0):
+            mode = _next_mode(x, 0, stiffness, damping, n, static)  # Ma lowered while stuck
+        for _ in range(nsub):
+            remaining = h
+            events = 0
+            while remaining > 0.0:
+                _rk4(x, remaining, mode, inertia, stiffness, damping, ground, fr, drive, ctl,
+                     work, trial)
+                f1 = _event(trial, mode, stiffness, damping, n, static)
+                if events >= MAX_EVENTS_PER_SUBSTEP or not _ended(f1, mode):
+                    x[:] = trial
+                    break
+                events += 1
+                f0 = _event(x, mode, stiffness, damping, n, static)
+                if _ended(f0, mode) or f0 == 0.0:
+                    # The mode cannot even start here: decide again from this state.
+                    mode = _next_mode(x, mode, stiffness, damping, n, static)
+                    continue
+                theta = _locate(x, remaining, f0, f1, mode, inertia, stiffness, damping,
+                                ground, fr, drive, ctl, work, trial, probe)
+                x[:] = trial
+                mode = _next_mode(x, mode, stiffness, damping, n, static)
+                remaining *= 1.0 - theta
+        step = step0 + s + 1
+        if step % every == 0:
+            write_outputs(x, mode, step * dt, inertia, stiffness, damping, ground, fr, drive,
+                          ctl, dt, out[row])
+            row += 1
+    return mode
+
+
+def system_matrix(inertia: np.ndarray, stiffness: np.ndarray, damping: np.ndarray,
+                  ground: np.ndarray) -> np.ndarray:
+    """Linear part of the free chain's dynamics, d[phi, w]/dt = A [phi, w] (1/s)."""
+    n = len(inertia)
+    k_mat = np.zeros((n, n))
+    c_mat = np.diag(np.asarray(ground, dtype=float))
+    for i, (k, c) in enumerate(zip(stiffness, damping, strict=True)):
+        for mat, v in ((k_mat, k), (c_mat, c)):
+            mat[i, i] += v
+            mat[i + 1, i + 1] += v
+            mat[i, i + 1] -= v
+            mat[i + 1, i] -= v
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -k_mat / inertia[:, None]
+    a[n:, n:] = -c_mat / inertia[:, None]
+    return a
+
+
+def substeps(dt: float, spectral_radius: float, max_h_lambda: float = 0.5) -> int:
+    """RK4 substeps per step so that h·|lambda|max <= ``max_h_lambda`` (stable, accurate)."""
+    return max(1, math.ceil(dt * spectral_radius / max_h_lambda))

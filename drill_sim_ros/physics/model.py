@@ -1,0 +1,232 @@
+"""``RigModel``: the drilling rig as a small dynamics class with ``reset()`` and ``step()``.
+
+One object holds the chain, the friction, the drive and the state; a real-time timer, a
+lockstep loop and a batch run all drive it the same way, so their outputs are bit-identical
+for the same configuration and commands.
+
+>>> model = RigModel(RigConfig.from_params())      # the paper's case
+>>> out = model.step(Commands(speed_setpoint=50.0))
+>>> out.bit_speed                                   # rad/s
+0.0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .config import RigConfig
+from .errors import ConfigError
+from .integrator import (
+    C_KI,
+    C_KP,
+    C_LIMIT,
+    C_SPEED,
+    C_TORQUE,
+    N_CTL,
+    N_OUT,
+    OUTPUT_FIELDS,
+    advance,
+    bit_load,
+    substeps,
+    system_matrix,
+    write_outputs,
+)
+
+__all__ = ["OUTPUT_FIELDS", "Commands", "Outputs", "RigModel"]
+
+
+@dataclass(frozen=True)
+class Commands:
+    """Inputs held over a step; None keeps the current value."""
+
+    speed_setpoint: float | None = None  # rad/s (ideal_speed, pi_speed)
+    torque: float | None = None  # N·m (torque mode)
+    wob: float | None = None  # N (friction from weight on bit)
+
+
+class Outputs(NamedTuple):
+    """The rig's outputs after a step, SI units."""
+
+    time: float  # s
+    top_drive_angle: float  # rad
+    top_drive_speed: float  # rad/s
+    bit_angle: float  # rad
+    bit_speed: float  # rad/s, exactly 0.0 while stuck
+    string_torque: float  # m, N·m, at the surface (eq. 8)
+    friction_torque: float  # m_f, N·m (eqs 4-5)
+    bit_torque: float  # Δm = m - m_f, N·m (eq. 8)
+    motor_torque: float  # M, N·m
+    stuck: float  # 1.0 while the bit sticks
+
+
+class RigModel:
+    """Fixed-step simulation of the rig; ``dt = 1 / rate_hz``."""
+
+    def __init__(self, config: RigConfig) -> None:
+        self._ctl = np.zeros(N_CTL)
+        self._row = np.zeros((1, N_OUT))
+        self.reset(config)
+
+    # ----------------------------------------------------------------- set-up
+    def reset(self, config: RigConfig | None = None, angles: np.ndarray | None = None,
+              speeds: np.ndarray | None = None) -> Outputs:
+        """Back to t = 0 (at rest unless ``angles``/``speeds`` are given), optionally with a
+        new configuration (structural changes included); returns the initial outputs."""
+        if config is not None:
+            self.config = config
+        cfg = self.config
+        chain = cfg.chain
+        self.dt = 1.0 / cfg.rate_hz
+        self._n = len(chain.inertia)
+        self._x = np.zeros(2 * self._n + 1)
+        if angles is not None:
+            self._x[: self._n] = angles
+        if speeds is not None:
+            self._x[self._n: 2 * self._n] = speeds
+        self._work = np.zeros((8, len(self._x)))
+        self.step_count = 0
+        self.apply(cfg)
+        self._ctl[C_SPEED] = cfg.values["drive.speed_setpoint"]
+        self._ctl[C_TORQUE] = cfg.values["drive.torque"]
+        self._wob = cfg.values["friction.wob"]
+        self._set_friction()
+        self._mode = 0
+        if self._x[2 * self._n - 1] != 0.0:
+            self._mode = 1 if self._x[2 * self._n - 1] > 0 else -1
+        elif abs(self.bit_load()) > self._fr[0]:
+            self._mode = 1 if self.bit_load() > 0 else -1
+        return self.outputs()
+
+    def apply(self, config: RigConfig) -> None:
+        """Take new non-structural parameters (friction, drive gains and limits) between
+        steps, keeping the state. Structural changes raise ConfigError: use ``reset``."""
+        if config is not self.config:
+            changed = config.structural_differences(self.config)
+            if changed:
+                raise ConfigError(changed[0], "cannot change while running; needs a reset")
+        self.config = config
+        drive = config.drive
+        self._drive = drive.code
+        self._ctl[C_KP] = drive.kp
+        self._ctl[C_KI] = drive.ki
+        self._ctl[C_LIMIT] = drive.torque_limit
+        chain = config.chain
+        self._arrays = (chain.inertia, chain.stiffness, chain.damping, chain.ground_damping)
+        if hasattr(self, "_wob"):
+            self._set_friction()
+
+    def _set_friction(self) -> None:
+        fp = self.config.friction
+        static, coulomb = fp.torques(self._wob)
+        self._fr = np.array([static, coulomb, fp.stribeck_speed, fp.stribeck_exponent])
+        self.nsub = self._substeps()
+
+    def _substeps(self) -> int:
+        """From the highest rate of the linearised system: chain, PI loop, Stribeck slope."""
+        cfg, chain = self.config, self.config.chain
+        a = system_matrix(*self._arrays)
+        if cfg.drive.mode == "pi_speed":
+            n = self._n
+            a = np.pad(a, ((0, 1), (0, 1)))
+            a[n, n] -= cfg.drive.kp / chain.inertia[0]
+            a[n, 2 * n] = cfg.drive.ki / chain.inertia[0]
+            a[2 * n, n] = -1.0
+        radius = float(np.max(np.abs(np.linalg.eigvals(a))))
+        static, coulomb = self._fr[0], self._fr[1]
+        slope = (static - coulomb) * max(1.0, self._fr[3]) / self._fr[2] / chain.inertia[-1]
+        return substeps(self.dt, radius + slope)
+
+    # ----------------------------------------------------------------- commands
+    def command(self, commands: Commands) -> None:
+        """Set the commands for the following steps; out-of-range values raise ConfigError."""
+        drive = self.config.drive
+        if commands.speed_setpoint is not None:
+            _finite("cmd_speed", commands.speed_setpoint)
+            drive.check_speed("cmd_speed", commands.speed_setpoint)
+            self._ctl[C_SPEED] = commands.speed_setpoint
+        if commands.torque is not None:
+            _finite("cmd_torque", commands.torque)
+            drive.check_torque("cmd_torque", commands.torque)
+            self._ctl[C_TORQUE] = commands.torque
+        if commands.wob is not None:
+            _finite("cmd_wob", commands.wob)
+            if commands.wob < 0.0:
+                raise ConfigError("cmd_wob", f"must be >= 0 N, got {commands.wob:g}")
+            self._wob = commands.wob
+            self._set_friction()
+
+    @property
+    def speed_setpoint(self) -> float:
+        """Current top-drive speed setpoint, rad/s."""
+        return float(self._ctl[C_SPEED])
+
+    @property
+    def torque_command(self) -> float:
+        """Current motor torque command, N·m."""
+        return float(self._ctl[C_TORQUE])
+
+    @property
+    def wob(self) -> float:
+        """Current weight on bit, N."""
+        return self._wob
+
+    @property
+    def friction_torques(self) -> tuple[float, float]:
+        """Current (Ma, M0), N·m."""
+        return float(self._fr[0]), float(self._fr[1])
+
+    # ----------------------------------------------------------------- stepping
+    @property
+    def time(self) -> float:
+        """Simulated time, s (step_count · dt, no accumulated rounding)."""
+        return self.step_count * self.dt
+
+    def step(self, commands: Commands | None = None) -> Outputs:
+        """Advance one step of ``dt`` and return the outputs at its end."""
+        if commands is not None:
+            self.command(commands)
+        self._advance(1, 1, self._row)
+        return Outputs(*self._row[0].tolist())
+
+    def run(self, n_steps: int, every: int = 1, commands: Commands | None = None) -> np.ndarray:
+        """Advance ``n_steps`` steps; rows (OUTPUT_FIELDS) after every step number that is a
+        multiple of ``every`` (counted from t = 0), so blocks line up on one time grid."""
+        if commands is not None:
+            self.command(commands)
+        first = self.step_count + 1
+        count = (self.step_count + n_steps) // every - (first - 1) // every
+        out = np.empty((count, N_OUT))
+        self._advance(n_steps, every, out)
+        return out
+
+    def _advance(self, n_steps: int, every: int, out: np.ndarray) -> None:
+        self._mode = advance(self._x, self._mode, *self._arrays, self._fr, self._drive,
+                             self._ctl, self.dt, self.nsub, n_steps, every, self.step_count,
+                             out, self._work)
+        self.step_count += n_steps
+
+    def outputs(self) -> Outputs:
+        """Outputs at the current state without stepping."""
+        row = np.zeros(N_OUT)
+        write_outputs(self._x, self._mode, self.time, *self._arrays, self._fr, self._drive,
+                      self._ctl, self.dt, row)
+        return Outputs(*row.tolist())
+
+    def bit_load(self) -> float:
+        """Torque the string applies to the bit if it were held still, N·m."""
+        return float(bit_load(self._x, self.config.chain.stiffness, self.config.chain.damping,
+                              self._n))
+
+    @property
+    def state(self) -> np.ndarray:
+        """Copy of [angles (rad), speeds (rad/s), PI integral (rad)]."""
+        return self._x.copy()
+
+
+def _finite(name: str, value: float) -> None:
+    if not math.isfinite(value):
+        raise ConfigError(name, f"must be finite, got {value}")
