@@ -62,7 +62,7 @@ PARAMETERS: tuple[ParamSpec, ...] = (
        0.0, INF, structural=True),
     _p("string.pipe_inner_diameter", "double", 0.108, "m", "geometry: pipe inner diameter",
        0.0, INF, structural=True),
-    _p("string.collar_length", "double", 429.0, "m", "geometry: drill-collar length L2",
+    _p("string.collar_length", "double", 428.9, "m", "geometry: drill-collar length L2",
        0.0, INF, structural=True),
     _p("string.collar_outer_diameter", "double", 0.180, "m",
        "geometry: collar outer diameter", 0.0, INF, structural=True),

@@ -1,0 +1,213 @@
+"""``drill-sim``: offline simulation, the derived model, and bag tools.
+
+    drill-sim simulate CONFIG.yaml --duration S [--record-rate HZ] --out BAGDIR
+                       [--summary S.json] [--plot P.png] [--window S] [--compression zstd|none]
+    drill-sim params CONFIG.yaml
+    drill-sim bag info BAGDIR
+    drill-sim bag reindex BAGDIR
+
+Errors in the input are one line on stderr and exit code 2; nothing is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from .paramfile import ParamFileError, load_param_file
+from .physics import ConfigError, RigConfig
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+
+class UserError(Exception):
+    """Bad input: printed as one line, exit code 2."""
+
+
+def _load_config(path: str, node: str) -> RigConfig:
+    try:
+        return RigConfig.from_params(load_param_file(path, node_name=node))
+    except (ParamFileError, ConfigError) as exc:
+        raise UserError(f"{path}: {exc}" if isinstance(exc, ConfigError) else str(exc)) from None
+
+
+def _json_safe(value: Any) -> Any:
+    """NaN and infinities become null (strict JSON)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def _writable_file(path: str | None, option: str) -> Path | None:
+    if path is None:
+        return None
+    p = Path(path)
+    if not p.parent.is_dir():
+        raise UserError(f"{option}: directory {str(p.parent)!r} does not exist")
+    if p.is_dir():
+        raise UserError(f"{option}: {path!r} is a directory")
+    return p
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """Run the offline simulation into a bag; optional summary JSON and figure."""
+    from .progress import Progress
+    from .simulate import OutputBag, record_stride, simulate
+
+    config = _load_config(args.config, args.node)
+    try:
+        record_stride(config, args.record_rate)
+        if not (math.isfinite(args.duration) and args.duration > 0):
+            raise ConfigError("--duration", f"must be a positive number of seconds, "
+                                            f"got {args.duration:g}")
+        if not (math.isfinite(args.window) and args.window > 0):
+            raise ConfigError("--window", f"must be a positive number of seconds, "
+                                          f"got {args.window:g}")
+    except ConfigError as exc:
+        raise UserError(str(exc)) from None
+    out = Path(args.out)
+    if out.exists():
+        raise UserError(f"--out: {args.out!r} already exists (bags are never overwritten)")
+    if not out.parent.is_dir():
+        raise UserError(f"--out: directory {str(out.parent)!r} does not exist")
+    summary_path = _writable_file(args.summary, "--summary")
+    plot_path = _writable_file(args.plot, "--plot")
+
+    bag = OutputBag(out, compression=args.compression)
+    progress = Progress(args.duration, unit="s sim")
+    try:
+        result = simulate(config, args.duration, args.record_rate, bag=bag,
+                          window=args.window, progress=progress)
+    except KeyboardInterrupt:
+        progress.close()
+        bag.close()
+        print(f"drill-sim: interrupted; the bag {args.out!r} holds what was simulated",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    bag.close()
+    summary = {"config": str(args.config), "bag": str(out), **result.summary}
+    text = json.dumps(_json_safe(summary), indent=2)
+    if summary_path is not None:
+        summary_path.write_text(text + "\n", encoding="utf-8")
+    if plot_path is not None:
+        from .plots import paper_figure
+
+        paper_figure(result.plot_rows, plot_path, title=f"drill-sim: {args.config}")
+    print(format_summary(summary))
+    return 0
+
+
+def format_summary(summary: dict[str, Any]) -> str:
+    """A few human lines about a run."""
+    m = summary["metrics"]
+
+    def num(v: float | None, fmt: str) -> str:
+        return "n/a" if v is None or not math.isfinite(v) else format(v, fmt)
+
+    lines = [
+        f"simulated {summary['duration_s']:.1f} s in {summary['wall_time_s']:.2f} s "
+        f"({num(summary['real_time_factor'], '.0f')}x real time), "
+        f"{summary['messages']} messages -> {summary['bag']}",
+        f"window {m['window_start_s']:.1f}-{m['window_end_s']:.1f} s:",
+        f"  stick-slip index (max-min)/(2 mean)  {num(m['stick_slip_index'], '.3f')}",
+        f"  stick fraction                       {num(m['stick_fraction'], '.3f')}",
+        f"  peak bit speed                       {num(m['peak_bit_speed_rad_s'], '.2f')} rad/s "
+        f"({num(m['peak_over_top_drive_speed'], '.2f')}x top drive)",
+        f"  stick-slip period                    {num(m['period_s'], '.3f')} s",
+    ]
+    return "\n".join(lines)
+
+
+def cmd_params(args: argparse.Namespace) -> int:
+    """Print the lumped model eqs (1)-(3) give, as JSON."""
+    config = _load_config(args.config, args.node)
+    static, coulomb = config.friction.torques()
+    doc = {
+        **config.chain.as_dict(),
+        "elements": config.chain.elements,
+        "static_torque": static,
+        "coulomb_torque": coulomb,
+        "stribeck_speed": config.friction.stribeck_speed,
+        "stribeck_exponent": config.friction.stribeck_exponent,
+        "drive_mode": config.drive.mode,
+        "speed_setpoint": config.values["drive.speed_setpoint"],
+        "rate_hz": config.rate_hz,
+        "units": {"inertia": "kg*m^2", "stiffness": "N*m/rad", "damping": "N*m*s/rad",
+                  "ground_damping": "N*m*s/rad", "static_torque": "N*m",
+                  "coulomb_torque": "N*m", "stribeck_speed": "rad/s",
+                  "speed_setpoint": "rad/s", "rate_hz": "Hz"},
+    }
+    print(json.dumps(doc, indent=2))
+    return 0
+
+
+def cmd_bag(args: argparse.Namespace) -> int:
+    """``bag info`` and ``bag reindex``."""
+    from .bag import BagError, api
+
+    try:
+        if args.bag_command == "info":
+            print(api.format_info(api.info(args.bag)))
+        else:
+            api.reindex(args.bag)
+            print(f"reindexed {args.bag}: metadata.yaml rebuilt from its MCAP files")
+    except BagError as exc:
+        raise UserError(str(exc)) from None
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command-line grammar."""
+    parser = argparse.ArgumentParser(prog="drill-sim", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser("simulate", help="run a configuration offline into a rosbag2 bag")
+    sim.add_argument("config", help="ROS 2 parameter file (rig: ros__parameters: ...)")
+    sim.add_argument("--duration", type=float, required=True, help="sim time, s")
+    sim.add_argument("--record-rate", type=float, default=100.0,
+                     help="bag rate, Hz (divides rate_hz; default 100)")
+    sim.add_argument("--out", required=True, help="bag directory to create")
+    sim.add_argument("--summary", help="write the metrics as JSON here")
+    sim.add_argument("--plot", help="write the paper's figures (Figs 5-9) as one PNG here")
+    sim.add_argument("--window", type=float, default=30.0,
+                     help="metrics over the last S seconds (at most half the run; default 30)")
+    sim.add_argument("--compression", choices=("zstd", "none"), default="zstd",
+                     help="MCAP chunk compression (default zstd)")
+    sim.add_argument("--node", default="/rig", help="node name in the file (default /rig)")
+    sim.set_defaults(func=cmd_simulate)
+    par = sub.add_parser("params", help="print the derived lumped model as JSON")
+    par.add_argument("config")
+    par.add_argument("--node", default="/rig", help="node name in the file (default /rig)")
+    par.set_defaults(func=cmd_params)
+    bag = sub.add_parser("bag", help="bag tools")
+    bag_sub = bag.add_subparsers(dest="bag_command", required=True)
+    info = bag_sub.add_parser("info", help="what `ros2 bag info` prints")
+    info.add_argument("bag")
+    reindex = bag_sub.add_parser("reindex", help="rebuild metadata.yaml from the MCAP files")
+    reindex.add_argument("bag")
+    bag.set_defaults(func=cmd_bag)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``drill-sim`` console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except UserError as exc:
+        print(f"drill-sim: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

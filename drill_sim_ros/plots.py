@@ -1,0 +1,58 @@
+"""Figures in the paper's layout: speeds (Fig. 5), string torque (6), bit torque (7),
+friction torque (8) and the phase plane of relative twist against bit speed (9)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .topics import COLUMN
+
+
+def paper_figure(rows: np.ndarray, path: str | Path, title: str = "",
+                 marks: tuple[tuple[float, str], ...] = ()) -> Path:
+    """Draw ``rows`` (OUTPUT_FIELDS columns) into one PNG; ``marks`` are (time, label) lines."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = rows[:, COLUMN["time"]]
+    fig = plt.figure(figsize=(12, 10), constrained_layout=True)
+    grid = fig.add_gridspec(3, 2)
+    ax = fig.add_subplot(grid[0, :])
+    ax.plot(t, rows[:, COLUMN["bit_speed"]], lw=0.8, label="bit speed ω2")
+    ax.plot(t, rows[:, COLUMN["top_drive_speed"]], lw=1.2, label="top-drive speed ω1")
+    ax.set(ylabel="rad/s", title="Angular speeds (paper Fig. 5)")
+    ax.legend(loc="upper right")
+    panels = (
+        (grid[1, 0], "string_torque", "String torque at the surface m (Fig. 6)"),
+        (grid[1, 1], "bit_torque", "Bit torque Δm = m - m_f (Fig. 7)"),
+        (grid[2, 0], "friction_torque", "Friction torque m_f (Fig. 8)"),
+    )
+    axes = [ax]
+    for cell, name, label in panels:
+        a = fig.add_subplot(cell, sharex=ax)
+        a.plot(t, rows[:, COLUMN[name]] / 1000.0, lw=0.8)
+        a.set(ylabel="kN·m", title=label)
+        axes.append(a)
+    for a in axes:
+        a.grid(alpha=0.3)
+        for when, label in marks:
+            a.axvline(when, color="k", ls="--", lw=1)
+            a.text(when, a.get_ylim()[1], f" {label}", va="top", fontsize=9)
+    axes[-1].set_xlabel("time (s)")
+    axes[1].set_xlabel("time (s)")
+    phase = fig.add_subplot(grid[2, 1])
+    twist = rows[:, COLUMN["top_drive_angle"]] - rows[:, COLUMN["bit_angle"]]
+    phase.plot(twist, rows[:, COLUMN["bit_speed"]], lw=0.6)
+    phase.set(xlabel="relative twist φ1 - φ2 (rad)", ylabel="bit speed ω2 (rad/s)",
+              title="Phase plane (Fig. 9)")
+    phase.grid(alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,193 @@
+"""Offline batch simulation: run a RigModel for a duration, stream its outputs into a rosbag2
+bag, and keep just enough in memory for the summary metrics and the figure.
+
+Memory does not grow with the run's length: rows go to the bag chunk by chunk, the metrics
+window is a bounded tail, and the figure's data is decimated by doubling strides.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import topics
+from .bag import cdr
+from .bag.qos import publisher_profile
+from .physics import RigConfig, RigModel
+from .physics.errors import ConfigError
+from .physics.metrics import summarize
+from .progress import Progress
+
+NS = 1_000_000_000
+
+
+class OutputBag:
+    """Writes output rows as the rig's topics (``/bit_speed`` ... ``/joint_states``)."""
+
+    def __init__(self, path: str | Path, compression: str = "zstd") -> None:
+        from .bag.writer import BagWriter
+
+        self.writer = BagWriter(path, compression=compression)
+        qos = [publisher_profile(10)]
+        self._scalars = [("/" + name, topics.COLUMN[field]) for name, field
+                         in topics.SCALAR_TOPICS.items()]
+        for name, _ in self._scalars:
+            self.writer.add_topic(name, topics.FLOAT64, qos)
+        self.writer.add_topic("/joint_states", topics.JOINT_STATE, qos)
+        col = topics.COLUMN
+        self._pos = [col[f] for f in topics.JOINT_POSITION]
+        self._vel = [col[f] for f in topics.JOINT_VELOCITY]
+        self._eff = [col[f] for f in topics.JOINT_EFFORT]
+        self.messages = 0
+
+    def write_rows(self, rows: np.ndarray) -> None:
+        """One message per topic per row, stamped (log, publish and header) with sim time."""
+        write, f64 = self.writer.write, cdr.encode_float64
+        js = cdr.encode_joint_state
+        pos, vel, eff = self._pos, self._vel, self._eff
+        for row in rows.tolist():
+            stamp = round(row[0] * NS)
+            for topic, column in self._scalars:
+                write(topic, f64(row[column]), stamp, stamp)
+            sec, nanosec = divmod(stamp, NS)
+            write("/joint_states", js(sec, nanosec, "", topics.JOINT_NAMES,
+                                      [row[i] for i in pos], [row[i] for i in vel],
+                                      [row[i] for i in eff]), stamp, stamp)
+        self.messages += len(rows) * (len(self._scalars) + 1)
+
+    def close(self) -> None:
+        """Finish the bag (summary, metadata.yaml)."""
+        self.writer.close()
+
+
+@dataclass
+class _Tail:
+    """The last ``size`` rows."""
+
+    size: int
+    chunks: list[np.ndarray] = field(default_factory=list)
+    count: int = 0
+
+    def add(self, rows: np.ndarray) -> None:
+        self.chunks.append(rows)
+        self.count += len(rows)
+        while self.chunks and self.count - len(self.chunks[0]) >= self.size:
+            self.count -= len(self.chunks.pop(0))
+
+    def rows(self) -> np.ndarray:
+        return np.concatenate(self.chunks)[-self.size:]
+
+
+@dataclass
+class _Decimated:
+    """At most ``2 * cap`` rows of the whole run, every ``stride``-th row."""
+
+    cap: int
+    stride: int = 1
+    seen: int = 0
+    chunks: list[np.ndarray] = field(default_factory=list)
+    count: int = 0
+
+    def add(self, rows: np.ndarray) -> None:
+        first = (-self.seen) % self.stride
+        kept = rows[first::self.stride]
+        self.seen += len(rows)
+        self.chunks.append(kept)
+        self.count += len(kept)
+        if self.count > 2 * self.cap:
+            merged = np.concatenate(self.chunks)[::2]
+            self.stride *= 2
+            self.chunks, self.count = [merged], len(merged)
+
+    def rows(self) -> np.ndarray:
+        return np.concatenate(self.chunks)
+
+
+@dataclass
+class SimulationResult:
+    """What a run produced: metrics, figure data, timing."""
+
+    summary: dict[str, Any]
+    plot_rows: np.ndarray
+    tail_rows: np.ndarray
+
+
+def record_stride(config: RigConfig, record_rate: float) -> int:
+    """Physics steps per recorded row; the record rate must divide rate_hz."""
+    rate = config.rate_hz
+    if not (math.isfinite(record_rate) and 0.0 < record_rate <= rate):
+        raise ConfigError("--record-rate", f"must be in (0, rate_hz = {rate:g}] Hz, "
+                                           f"got {record_rate:g}")
+    every = round(rate / record_rate)
+    if abs(every * record_rate - rate) > 1e-9 * rate:
+        raise ConfigError("--record-rate", f"must divide rate_hz = {rate:g} Hz evenly, "
+                                           f"got {record_rate:g}")
+    return every
+
+
+def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,
+             bag: OutputBag | None = None, window: float = 30.0,
+             progress: Progress | None = None, plot_points: int = 20000) -> SimulationResult:
+    """Run ``duration`` s of sim time from rest; rows at ``record_rate`` Hz (plus t = 0).
+
+    The metrics cover the last ``window`` seconds (at most the second half of the run).
+    """
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ConfigError("--duration", f"must be a positive number of seconds, got {duration}")
+    every = record_stride(config, record_rate)
+    model = RigModel(config)
+    total = round(duration * config.rate_hz)
+    window = min(window, duration / 2.0)
+    tail = _Tail(size=max(2, round(window * record_rate) + 1))
+    decimated = _Decimated(cap=plot_points)
+    first = np.array([model.outputs()])
+    chunk = every * max(1, round(config.rate_hz / every))  # ~1 s of sim time
+    start = time.perf_counter()
+    for rows in _chunks(model, total, chunk, every, first):
+        if bag is not None:
+            bag.write_rows(rows)
+        tail.add(rows)
+        decimated.add(rows)
+        if progress is not None:
+            progress.update(model.time)
+    wall = time.perf_counter() - start
+    if progress is not None:
+        progress.close()
+    tail_rows = tail.rows()
+    col = topics.COLUMN
+    metrics = summarize(tail_rows[:, col["time"]], tail_rows[:, col["bit_speed"]],
+                        tail_rows[:, col["top_drive_speed"]], tail_rows[:, col["stuck"]])
+    summary = {
+        "duration_s": model.time,
+        "steps": model.step_count,
+        "rate_hz": config.rate_hz,
+        "record_rate_hz": record_rate,
+        "substeps_per_step": model.nsub,
+        "wall_time_s": wall,
+        "real_time_factor": model.time / wall if wall > 0 else math.inf,
+        "messages": bag.messages if bag is not None else 0,
+        "metrics": metrics,
+        "model": {**config.chain.as_dict(),
+                  "static_torque": config.friction.torques()[0],
+                  "coulomb_torque": config.friction.torques()[1],
+                  "drive_mode": config.drive.mode,
+                  "speed_setpoint": config.values["drive.speed_setpoint"]},
+    }
+    return SimulationResult(summary=summary, plot_rows=decimated.rows(), tail_rows=tail_rows)
+
+
+def _chunks(model: RigModel, total: int, chunk: int, every: int, first: np.ndarray):
+    yield first
+    done = 0
+    while done < total:
+        n = min(chunk, total - done)
+        rows = model.run(n, every=every)
+        done += n
+        if len(rows):
+            yield rows
+
