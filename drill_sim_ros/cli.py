@@ -207,6 +207,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # `drill-sim params X | head`
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,117 @@
+"""`drill-sim` end to end: bags that rosbags opens, summaries, figures, and bad input."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from drill_sim_ros.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "config" / "paper_table1.yaml"
+TOPICS = {"/bit_speed", "/top_drive_speed", "/string_torque", "/friction_torque",
+          "/bit_torque", "/motor_torque", "/joint_states"}
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sim")
+    code = main(["simulate", str(PAPER), "--duration", "40", "--record-rate", "50",
+                 "--out", str(out / "bag"), "--summary", str(out / "s.json"),
+                 "--plot", str(out / "p.png")])
+    assert code == 0
+    return out
+
+
+def test_bag_opens_with_rosbags_and_holds_every_topic(run):
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([run / "bag"]) as reader:
+        assert {c.topic for c in reader.connections} == TOPICS
+        types = {c.topic: c.msgtype for c in reader.connections}
+        assert types["/joint_states"] == "sensor_msgs/msg/JointState"
+        assert types["/bit_speed"] == "std_msgs/msg/Float64"
+        stamps, speeds, joint = [], [], []
+        for conn, stamp, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == "/bit_speed":
+                stamps.append(stamp)
+                speeds.append(msg.data)
+            elif conn.topic == "/joint_states":
+                joint.append(msg)
+    # 40 s at 50 Hz from t = 0: 2001 samples per topic, on the 20 ms grid.
+    assert len(stamps) == 2001
+    assert stamps[0] == 0 and np.all(np.diff(stamps) == 20_000_000)
+    assert len(joint) == 2001
+    assert list(joint[-1].name) == ["top_drive", "bit"]
+    assert joint[-1].header.stamp.sec == 40
+    assert joint[-1].velocity[1] == speeds[-1]
+    assert min(speeds) == 0.0 and max(speeds) > 100.0
+
+
+def test_bag_metadata_is_rosbag2_v9(run):
+    meta = yaml.safe_load((run / "bag" / "metadata.yaml").read_text())
+    info = meta["rosbag2_bagfile_information"]
+    assert info["version"] == 9
+    assert info["storage_identifier"] == "mcap"
+    assert info["relative_file_paths"] == ["bag_0.mcap"]
+    assert info["message_count"] == 7 * 2001
+
+
+def test_summary_and_figure(run):
+    summary = json.loads((run / "s.json").read_text())
+    m = summary["metrics"]
+    assert m["stick_fraction"] > 0.2
+    assert m["peak_over_top_drive_speed"] > 2.0
+    assert m["stick_slip_index"] > 1.0
+    assert 6.0 < m["period_s"] < 7.0
+    assert summary["model"]["stiffness"] == [432.0]
+    png = (run / "p.png").read_bytes()
+    assert png.startswith(b"\x89PNG") and len(png) > 50_000
+
+
+def test_params_prints_the_lumped_model(capsys):
+    assert main(["params", str(ROOT / "config" / "paper_geometry.yaml")]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["stiffness"] == pytest.approx([387.909], abs=1e-3)
+    assert doc["inertia"][1] == pytest.approx(388.0, abs=0.01)
+    assert doc["ground_damping"] == pytest.approx([18.0, 18.0])
+    assert doc["static_torque"] == 57950.0
+
+
+@pytest.mark.parametrize(
+    ("body", "args", "message"),
+    [
+        ("    friction:\n      statik_torque: 1.0\n", [], "friction.statik_torque: unknown"),
+        ("    friction:\n      static_torque: abc\n", [], "friction.static_torque: expected"),
+        ("    friction:\n      static_torque: .nan\n", [], "friction.static_torque: must be"),
+        ("    string:\n      inertia: [1.0, 0.0]\n", [], "string.inertia: value 1"),
+        ("    string:\n      inertia: [1.0, 2.0, 3.0]\n", [], "string.stiffness: needs 2"),
+        ("    rate_hz: 1000.0\n", ["--record-rate", "300"], "--record-rate: must divide"),
+        ("    rate_hz: 1000.0\n", ["--duration", "-1"], "--duration: must be"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, body, args, message):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text("rig:\n  ros__parameters:\n" + body)
+    argv = [sys.executable, "-m", "drill_sim_ros.cli", "simulate", str(cfg),
+            "--duration", "1", "--out", str(tmp_path / "bag"), "--summary",
+            str(tmp_path / "s.json"), *args]
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml"]
+
+
+def test_existing_bag_is_never_overwritten(tmp_path, capsys):
+    (tmp_path / "bag").mkdir()
+    code = main(["simulate", str(PAPER), "--duration", "1", "--out", str(tmp_path / "bag")])
+    assert code == 2
+    assert "already exists" in capsys.readouterr().err
+    assert list((tmp_path / "bag").iterdir()) == []
