@@ -1,0 +1,33 @@
+"""Stick-slip control laws and the controller logic (pure Python, no ROS).
+
+>>> from drill_sim_ros.control import Controller, Measurements, Settings
+>>> ctl = Controller(Settings.from_values({"mode": "ztorque", "impedance": 409.4}))
+>>> ctl.update(0.0, Measurements(string_torque=0.0, top_drive_speed=50.0))
+50.0
+"""
+
+from .controller import (
+    CONTROLLER_PARAMETERS,
+    MODES,
+    Controller,
+    ControllerParam,
+    RampLimiter,
+    Settings,
+)
+from .laws import (
+    ConstantSpeed,
+    HighPass,
+    Measurements,
+    ProfileSpeed,
+    SoftTorque,
+    SpeedProfile,
+    TorqueEstimator,
+    ZTorque,
+)
+from .loop import closed_loop
+
+__all__ = [
+    "CONTROLLER_PARAMETERS", "MODES", "ConstantSpeed", "Controller", "ControllerParam",
+    "HighPass", "Measurements", "ProfileSpeed", "RampLimiter", "Settings", "SoftTorque",
+    "SpeedProfile", "TorqueEstimator", "ZTorque", "closed_loop",
+]

@@ -1,0 +1,250 @@
+"""``Controller``: the controller node's logic without ROS (modes, ramp limit, validation).
+
+One table, ``CONTROLLER_PARAMETERS``, names the ``controller`` node's parameters (types,
+units, defaults, ranges); ``Settings.from_values`` validates a full set of values and says
+why one is rejected; ``Controller.update(t, m)`` turns measurements into a speed command.
+The same object runs inside the node and in offline closed loops with ``RigModel``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from .laws import (
+    ConstantSpeed,
+    Measurements,
+    ProfileSpeed,
+    SoftTorque,
+    SpeedProfile,
+    TorqueEstimator,
+    ZTorque,
+    check_profile,
+)
+
+__all__ = ["CONTROLLER_PARAMETERS", "MODES", "Controller", "ControllerParam", "RampLimiter",
+           "Settings"]
+
+MODES = ("constant", "profile", "ztorque", "softtorque")
+PAPER_IMPEDANCE = 409.4  # N·m·s/rad, sqrt(C·J2) = sqrt(432 · 388)
+PAPER_MODE_HZ = 0.168  # Hz, sqrt(C/J2)/(2π): the paper case's first torsional mode
+
+
+@dataclass(frozen=True)
+class ControllerParam:
+    """One parameter of the controller: ``kind`` is double, string or double_array."""
+
+    name: str
+    kind: str
+    default: Any
+    unit: str
+    description: str
+    low: float | None = None  # inclusive bounds (doubles)
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+
+
+CONTROLLER_PARAMETERS: tuple[ControllerParam, ...] = (
+    ControllerParam("mode", "string", "constant", "",
+                    "control law: constant, profile, ztorque or softtorque", choices=MODES),
+    ControllerParam("setpoint", "double", 50.0, "rad/s",
+                    "top-drive speed setpoint (constant, ztorque, softtorque)", -1000.0, 1000.0),
+    ControllerParam("control_rate_hz", "double", 100.0, "Hz",
+                    "rate of cmd_speed on the node's clock (sim or wall time)", 0.1, 1000.0),
+    ControllerParam("max_acceleration", "double", 10.0, "rad/s^2",
+                    "ramp limit on the setpoint / profile and on mode changes", 0.001, 1.0e6),
+    ControllerParam("min_speed", "double", 0.0, "rad/s", "lowest speed command", -1000.0,
+                    1000.0),
+    ControllerParam("max_speed", "double", 100.0, "rad/s",
+                    "highest speed command (keep <= the rig's drive.max_speed)", -1000.0,
+                    1000.0),
+    ControllerParam("impedance", "double", PAPER_IMPEDANCE, "N*m*s/rad",
+                    "ztorque: characteristic torsional impedance Z", 1.0, 1.0e7),
+    ControllerParam("ztorque.gain", "double", 1.0, "",
+                    "ztorque: gain k on the torque correction (1 = matched)", 0.0, 10.0),
+    ControllerParam("ztorque.highpass_time_constant", "double", 5.0, "s",
+                    "ztorque: time constant T of the torque high-pass", 0.05, 1000.0),
+    ControllerParam("softtorque.kp", "double", 4.0 * PAPER_IMPEDANCE, "N*m*s/rad",
+                    "softtorque: proportional gain K_p (about 4 Z)", 1.0, 1.0e8),
+    ControllerParam("softtorque.frequency", "double", PAPER_MODE_HZ, "Hz",
+                    "softtorque: tuned frequency f, K_i = (2 pi f)^2 J", 0.001, 10.0),
+    ControllerParam("softtorque.inertia", "double", 2900.0, "kg*m^2",
+                    "softtorque: inertia J of the virtual top drive", 1.0, 1.0e6),
+    ControllerParam("torque_source", "string", "string_torque", "",
+                    "surface torque from string_torque or motor_torque (M - J dw/dt)",
+                    choices=TorqueEstimator.SOURCES),
+    ControllerParam("motor_torque_inertia", "double", 2900.0, "kg*m^2",
+                    "torque_source motor_torque: J subtracted as J dw/dt (0 if the reported "
+                    "motor torque has no inertial part)", 0.0, 1.0e6),
+    ControllerParam("profile.times", "double_array", [0.0, 30.0], "s",
+                    "profile: point times after entering profile mode, increasing"),
+    ControllerParam("profile.speeds", "double_array", [0.0, 50.0], "rad/s",
+                    "profile: speed at each point, linear ramps between (clipped to the limits)"),
+    ControllerParam("profile.damping", "string", "none", "",
+                    "profile: damping law on top of the schedule: none, ztorque, softtorque",
+                    choices=("none", "ztorque", "softtorque")),
+)
+PARAMS: dict[str, ControllerParam] = {p.name: p for p in CONTROLLER_PARAMETERS}
+
+
+def _check(p: ControllerParam, value: Any) -> Any:
+    if p.kind == "double":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"{p.name}: expected a number ({p.unit or 'no unit'}), got "
+                             f"{value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f"{p.name}: must be finite, got {value}")
+        if (p.low is not None and value < p.low) or (p.high is not None and value > p.high):
+            raise ValueError(f"{p.name}: {value:g} {p.unit} is outside [{p.low:g}, {p.high:g}]")
+        return value
+    if p.kind == "string":
+        if not isinstance(value, str) or (p.choices and value not in p.choices):
+            raise ValueError(f"{p.name}: must be one of {', '.join(p.choices)}, got {value!r}")
+        return value
+    if not isinstance(value, (list, tuple)) or any(
+            isinstance(x, bool) or not isinstance(x, (int, float)) for x in value):
+        raise ValueError(f"{p.name}: expected a list of numbers, got {value!r}")
+    return [float(x) for x in value]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """A validated, complete set of controller parameter values (``values[name]``)."""
+
+    values: dict[str, Any]
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any] | None = None,
+                    base: Settings | None = None) -> Settings:
+        """Defaults (or ``base``) overridden by ``values``; ValueError says what is wrong."""
+        merged = dict(base.values) if base else {p.name: p.default for p in
+                                                 CONTROLLER_PARAMETERS}
+        for name, value in (values or {}).items():
+            p = PARAMS.get(name)
+            if p is None:
+                raise ValueError(f"{name}: unknown controller parameter")
+            merged[name] = _check(p, value)
+        v = merged
+        lo, hi = v["min_speed"], v["max_speed"]
+        if lo >= hi:
+            raise ValueError(f"min_speed ({lo:g}) must be below max_speed ({hi:g}) rad/s")
+        if not lo <= v["setpoint"] <= hi:
+            raise ValueError(f"setpoint: {v['setpoint']:g} rad/s is outside "
+                             f"[min_speed, max_speed] = [{lo:g}, {hi:g}]")
+        check_profile(v["profile.times"], v["profile.speeds"])
+        return cls(values=merged)
+
+    def __getitem__(self, name: str) -> Any:
+        return self.values[name]
+
+
+class RampLimiter:
+    """Rate limit: y moves toward the target by at most ``rate``·h per sample (rad/s)."""
+
+    def __init__(self, rate: float, value: float = 0.0) -> None:
+        self.rate = rate
+        self.value = value
+
+    def reset(self, value: float) -> None:
+        """Jump to ``value``."""
+        self.value = value
+
+    def update(self, target: float, h: float) -> float:
+        """One sample ``h`` s later."""
+        step = self.rate * max(h, 0.0)
+        self.value += min(max(target - self.value, -step), step)
+        return self.value
+
+
+class Controller:
+    """Mode, laws and limits. ``update(t, m)`` -> speed command, rad/s.
+
+    The reference (``setpoint``, or the profile in ``profile`` mode, optionally with a
+    damping law, ``profile.damping``) is ramp-limited by ``max_acceleration``; the damping
+    laws' torque corrections are not (they act at the torsional frequency). The
+    command is clipped to [``min_speed``, ``max_speed``]. The first update after ``start``
+    or a mode change initialises the law bumplessly from the current top-drive command, so a
+    switch from ``constant`` to ``ztorque`` in mid stick-slip does not jump.
+    """
+
+    def __init__(self, settings: Settings | None = None) -> None:
+        self.settings = settings or Settings.from_values()
+        self._law: Any = None
+        self._ramp = RampLimiter(self.settings["max_acceleration"])
+        self._t: float | None = None
+        self.command: float | None = None  # last speed command, rad/s
+        self._pending_reset = True
+        self._build()
+
+    @property
+    def mode(self) -> str:
+        """The active law's name."""
+        return self.settings["mode"]
+
+    def _build(self) -> None:
+        v = self.settings
+        est = TorqueEstimator(v["torque_source"], v["motor_torque_inertia"])
+        mode = v["mode"]
+        self._profile = None
+        if mode == "profile":
+            self._profile = ProfileSpeed(SpeedProfile(v["profile.times"], v["profile.speeds"]))
+            mode = v["profile.damping"]
+        if mode == "ztorque":
+            law: Any = ZTorque(v["setpoint"], v["impedance"], v["ztorque.gain"],
+                               v["ztorque.highpass_time_constant"], est)
+        elif mode == "softtorque":
+            law = SoftTorque(v["setpoint"], v["softtorque.kp"], v["softtorque.frequency"],
+                             v["softtorque.inertia"], est)
+        else:
+            law = ConstantSpeed(v["setpoint"])
+        self._law = law
+
+    def configure(self, settings: Settings) -> None:
+        """Take new settings between updates. A new mode, law parameter or profile
+        restarts the law bumplessly; a new setpoint or limit alone does not."""
+        old = self.settings
+        self.settings = settings
+        self._ramp.rate = settings["max_acceleration"]
+        light = {"setpoint", "max_acceleration", "min_speed", "max_speed", "control_rate_hz"}
+        changed = {k for k in settings.values if settings.values[k] != old.values[k]}
+        if changed - light:
+            self._build()
+            self._pending_reset = True
+
+    def reset(self) -> None:
+        """Forget time and state (e.g. after the clock jumped back); restart on next update."""
+        self._t = None
+        self.command = None
+        self._pending_reset = True
+        self._build()
+
+    def update(self, t: float, m: Measurements) -> float:
+        """Speed command at time ``t`` (s) from measurements ``m``, rad/s."""
+        v = self.settings
+        if self._t is not None and t < self._t:
+            self.reset()
+        h = 0.0 if self._t is None else t - self._t
+        self._t = t
+        law = self._law
+        if self._pending_reset:
+            start = self.command
+            if start is None:
+                w = m.top_drive_speed
+                start = w if math.isfinite(w) else 0.0
+            self._ramp.reset(start)
+            law.reset(t, m, start)
+            if self._profile is not None:
+                self._profile.reset(t, m, start)
+            self._pending_reset = False
+        target = v["setpoint"] if self._profile is None else self._profile.update(t, m)
+        reference = self._ramp.update(target, h)
+        law.setpoint = reference
+        cmd = law.update(t, m)
+        cmd = min(max(cmd, v["min_speed"]), v["max_speed"])
+        if isinstance(law, SoftTorque):
+            law.speed = cmd  # keep the virtual top drive on the clipped command
+        self.command = cmd
+        return cmd
