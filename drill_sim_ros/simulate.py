@@ -47,17 +47,19 @@ class OutputBag:
 
     def write_rows(self, rows: np.ndarray) -> None:
         """One message per topic per row, stamped (log, publish and header) with sim time."""
-        write, f64 = self.writer.write, cdr.encode_float64
-        js = cdr.encode_joint_state
-        pos, vel, eff = self._pos, self._vel, self._eff
-        for row in rows.tolist():
-            stamp = round(row[0] * NS)
-            for topic, column in self._scalars:
-                write(topic, f64(row[column]), stamp, stamp)
+        write, f64, js = self.writer.write, cdr.encode_float64, cdr.encode_joint_state
+        names = topics.JOINT_NAMES
+        stamps = np.rint(rows[:, 0] * NS).astype(np.int64).tolist()
+        scalars = [(topic, rows[:, column].tolist()) for topic, column in self._scalars]
+        pos = rows[:, self._pos].tolist()
+        vel = rows[:, self._vel].tolist()
+        eff = rows[:, self._eff].tolist()
+        for i, stamp in enumerate(stamps):
+            for topic, values in scalars:
+                write(topic, f64(values[i]), stamp, stamp)
             sec, nanosec = divmod(stamp, NS)
-            write("/joint_states", js(sec, nanosec, "", topics.JOINT_NAMES,
-                                      [row[i] for i in pos], [row[i] for i in vel],
-                                      [row[i] for i in eff]), stamp, stamp)
+            write("/joint_states", js(sec, nanosec, "", names, pos[i], vel[i], eff[i]),
+                  stamp, stamp)
         self.messages += len(rows) * (len(self._scalars) + 1)
 
     def close(self) -> None:

@@ -1,0 +1,120 @@
+"""Physics and offline-simulator speed and memory (issue 2 §5). Prints one JSON object.
+
+    python bench/bench_physics.py [--quick]
+
+Real-time factors are medians over repeats, one process, one core. Memory: peak RSS of a
+one-hour simulated run with a 100 Hz bag, measured in a fresh process, and RSS after 10 and
+60 minutes of simulated time to show that it does not grow with the run's length.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from drill_sim_ros.physics import RigConfig, RigModel
+from drill_sim_ros.simulate import OutputBag, simulate
+
+
+def _factor(make, sim_seconds: float, repeats: int) -> dict:
+    factors = []
+    for _ in range(repeats):
+        model = make()
+        steps = round(sim_seconds * model.config.rate_hz)
+        start = time.perf_counter()
+        model.run(steps, every=steps)
+        factors.append(sim_seconds / (time.perf_counter() - start))
+    return {"median_x_real_time": statistics.median(factors), "min": min(factors),
+            "max": max(factors), "repeats": repeats, "sim_seconds": sim_seconds}
+
+
+def _bagged(sim_seconds: float, repeats: int) -> dict:
+    factors = []
+    cfg = RigConfig.from_params()
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            bag = OutputBag(Path(tmp) / "bag")
+            start = time.perf_counter()
+            simulate(cfg, sim_seconds, 100.0, bag=bag)
+            bag.close()
+            factors.append(sim_seconds / (time.perf_counter() - start))
+    return {"median_x_real_time": statistics.median(factors), "min": min(factors),
+            "max": max(factors), "repeats": repeats, "sim_seconds": sim_seconds,
+            "record_rate_hz": 100.0}
+
+
+def _rss_kib() -> int:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    return 0
+
+
+def memory_child(sim_seconds: float) -> None:
+    """Run inside a fresh process: one long bagged run, RSS sampled along the way."""
+    cfg = RigConfig.from_params()
+    marks = {}
+
+    class Probe:
+        def update(self, done: float) -> None:
+            for mark in (600.0, sim_seconds):
+                if done >= mark and mark not in marks:
+                    marks[mark] = _rss_kib()
+
+        def close(self) -> None:
+            pass
+
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = OutputBag(Path(tmp) / "bag")
+        simulate(cfg, sim_seconds, 100.0, bag=bag, progress=Probe())
+        bag.close()
+        size = sum(p.stat().st_size for p in (Path(tmp) / "bag").iterdir())
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(json.dumps({"sim_seconds": sim_seconds, "peak_rss_mib": peak / 1024,
+                      "rss_mib_at_600s": marks.get(600.0, 0) / 1024,
+                      "rss_mib_at_end": marks.get(sim_seconds, 0) / 1024,
+                      "bag_bytes": size, "messages": bag.messages}))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
+    parser.add_argument("--memory-child", type=float, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.memory_child:
+        memory_child(args.memory_child)
+        return
+    repeats, sim = (3, 20.0) if args.quick else (7, 200.0)
+    paper = _factor(lambda: RigModel(RigConfig.from_params()), sim, repeats)
+    chain50 = _factor(lambda: RigModel(RigConfig.from_params(
+        {"string.model": "geometry", "string.elements": 50})), sim / 4, repeats)
+    bagged = _bagged(sim / 2, repeats)
+    hour = 600.0 if args.quick else 3600.0
+    child = subprocess.run([sys.executable, __file__, "--memory-child", str(hour)],
+                           capture_output=True, text=True, check=True)
+    memory = json.loads(child.stdout)
+    print(json.dumps({
+        "benchmark": "physics",
+        "machine": {"cpu": platform.processor() or platform.machine(),
+                    "cores": os.cpu_count(), "python": platform.python_version()},
+        "paper_case_1khz_no_recording": paper,
+        "paper_case_1khz_100hz_bag": bagged,
+        "geometry_50_elements_1khz": chain50,
+        "one_hour_100hz_bag_memory": memory,
+        "targets": {"paper_no_recording": 500, "paper_100hz_bag": 200, "chain50": 50,
+                    "peak_rss_mib": 300},
+    }, indent=2))
+
+
+if __name__ == "__main__":
+    main()

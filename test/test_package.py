@@ -1,0 +1,36 @@
+"""Packaging: package.xml is a valid format-3 manifest (else colcon silently builds plain
+Python), setup.cfg puts executables where `ros2 run` looks, data files are installed."""
+
+import configparser
+from pathlib import Path
+
+from catkin_pkg.package import parse_package
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_package_xml_parses_and_validates():
+    pkg = parse_package(str(ROOT / "package.xml"))
+    pkg.validate()
+    assert pkg.name == "drill_sim_ros"
+    assert pkg.package_format == 3
+    assert pkg.get_build_type() == "ament_python"
+    deps = {d.name for d in pkg.exec_depends}
+    assert {"rclpy", "std_msgs", "sensor_msgs", "std_srvs", "rosgraph_msgs",
+            "diagnostic_msgs"} <= deps
+
+
+def test_setup_cfg_installs_scripts_under_lib():
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / "setup.cfg")
+    assert cfg["develop"]["script_dir"] == "$base/lib/drill_sim_ros"
+    assert cfg["install"]["install_scripts"] == "$base/lib/drill_sim_ros"
+
+
+def test_marker_and_presets_exist():
+    assert (ROOT / "resource" / "drill_sim_ros").is_file()
+    assert {p.name for p in (ROOT / "config").glob("*.yaml")} >= {
+        "paper_table1.yaml", "paper_geometry.yaml"}
+    text = (ROOT / "setup.py").read_text()
+    for exe in ("drill-sim", "rig", "controller", "recorder", "replay"):
+        assert f'"{exe} = drill_sim_ros.' in text
