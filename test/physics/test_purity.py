@@ -7,7 +7,8 @@ import sys
 def test_core_imports_no_ros():
     code = ("import sys, drill_sim_ros.physics, drill_sim_ros.simulate, drill_sim_ros.cli, "
             "drill_sim_ros.bag.writer, drill_sim_ros.paramfile; "
-            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('rclpy', 'rosidl_runtime_py')); "
+            "roots = ('rclpy', 'rosidl_runtime_py'); "
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] in roots); "
             "print(bad); sys.exit(1 if bad else 0)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)
