@@ -1,0 +1,150 @@
+"""The ``controller`` node: a top-drive stick-slip controller driving the rig over topics.
+
+Thin ROS glue around ``drill_sim_ros.control.Controller`` (the laws are pure Python there):
+
+- subscribes ``string_torque`` (N·m), ``top_drive_speed`` (rad/s), ``motor_torque`` (N·m),
+  all ``std_msgs/msg/Float64``;
+- publishes ``cmd_speed`` (rad/s, Float64) at ``control_rate_hz`` on the node's clock: sim
+  time with ``use_sim_time: true`` (the rig's ``/clock``; faster than real time works, and
+  a paused clock pauses the controller) or wall time;
+- parameters (``drill_sim_ros.control.CONTROLLER_PARAMETERS``) all changeable at run time,
+  ``mode`` included, validated as a whole: a bad value is rejected with the reason.
+
+Nothing is published until a ``top_drive_speed`` has arrived, so that the first command
+ramps from the speed the top drive actually has.
+
+    ros2 run drill_sim_ros controller --ros-args -p use_sim_time:=true -p mode:=ztorque
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import rclpy
+import rclpy.exceptions
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from std_msgs.msg import Float64
+
+from .control import CONTROLLER_PARAMETERS, Controller, Measurements, Settings
+from .control.controller import PARAMS, ControllerParam
+
+__all__ = ["ControllerNode", "main"]
+
+_TYPES = {
+    "double": Parameter.Type.DOUBLE,
+    "string": Parameter.Type.STRING,
+    "double_array": Parameter.Type.DOUBLE_ARRAY,
+}
+MEASURED = ("string_torque", "top_drive_speed", "motor_torque")
+
+
+def _descriptor(p: ControllerParam) -> ParameterDescriptor:
+    unit = f" [{p.unit}]" if p.unit else ""
+    d = ParameterDescriptor(name=p.name, type=_TYPES[p.kind].value,
+                            description=f"{p.description}{unit}")
+    if p.kind == "double" and p.low is not None and p.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=p.low, to_value=p.high,
+                                                     step=0.0)]
+    if p.choices:
+        d.additional_constraints = "one of: " + ", ".join(p.choices)
+    return d
+
+
+class ControllerNode(Node):
+    """Subscribes surface measurements, publishes ``cmd_speed`` from the active law."""
+
+    def __init__(self, node_name: str = "controller", **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        for p in CONTROLLER_PARAMETERS:
+            self.declare_parameter(p.name, p.default, _descriptor(p))
+        values = {p.name: self.get_parameter(p.name).value for p in CONTROLLER_PARAMETERS}
+        self.settings = Settings.from_values(values)  # ValueError: bad start-up parameters
+        self.controller = Controller(self.settings)
+        self._last: dict[str, float] = {name: float("nan") for name in MEASURED}
+        self.received = dict.fromkeys(MEASURED, 0)
+        qos = QoSProfile(depth=10)
+        for name in MEASURED:
+            self.create_subscription(Float64, name, self._setter(name), qos)
+        self.publisher = self.create_publisher(Float64, "cmd_speed", qos)
+        self.published = 0
+        self._timer = None
+        self._start_timer()
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+        self.get_logger().info(
+            f"mode {self.settings['mode']}, setpoint {self.settings['setpoint']:g} rad/s, "
+            f"{self.settings['control_rate_hz']:g} Hz on "
+            f"{'sim' if self.get_parameter('use_sim_time').value else 'wall'} time")
+
+    # -------------------------------------------------------------- parameters
+    def _ours(self, params: list[Parameter]) -> dict[str, Any]:
+        return {p.name: p.value for p in params if p.name in PARAMS}
+
+    def _validate(self, params: list[Parameter]) -> SetParametersResult:
+        try:
+            Settings.from_values(self._ours(params), base=self.settings)
+        except ValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _apply(self, params: list[Parameter]) -> None:
+        changes = self._ours(params)
+        if not changes:
+            return
+        old = self.settings
+        self.settings = Settings.from_values(changes, base=old)
+        self.controller.configure(self.settings)
+        if self.settings["control_rate_hz"] != old["control_rate_hz"]:
+            self._start_timer()
+        if self.settings["mode"] != old["mode"]:
+            self.get_logger().info(f"mode {old['mode']} -> {self.settings['mode']}")
+
+    def _start_timer(self) -> None:
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+        self._timer = self.create_timer(1.0 / self.settings["control_rate_hz"], self._on_timer)
+
+    # -------------------------------------------------------------- data path
+    def _setter(self, name: str):
+        def callback(msg: Float64) -> None:
+            self._last[name] = msg.data
+            self.received[name] += 1
+        return callback
+
+    def _on_timer(self) -> None:
+        if not self.received["top_drive_speed"]:
+            return
+        t = self.get_clock().now().nanoseconds * 1e-9
+        cmd = self.controller.update(t, Measurements(**self._last))
+        self.publisher.publish(Float64(data=float(cmd)))
+        self.published += 1
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run drill_sim_ros controller``; SIGINT and SIGTERM stop it cleanly."""
+    rclpy.init(args=args)
+    node = None
+    rc = 0
+    try:
+        node = ControllerNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, rclpy.exceptions.InvalidParameterTypeException,
+            rclpy.exceptions.InvalidParameterValueException) as exc:  # bad start-up values
+        print(f"controller: {exc}", file=sys.stderr)
+        rc = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,170 @@
+"""In-process tests of the ``controller`` node: fresh context per test, no timing asserts."""
+
+import time
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
+
+from drill_sim_ros.controller_node import ControllerNode  # noqa: E402
+
+TIMEOUT = 30.0
+
+
+class Harness:
+    """A controller and a fake rig node in one fresh context and executor."""
+
+    def __init__(self, overrides=()):
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.ctl = ControllerNode(context=self.context, parameter_overrides=list(overrides))
+        self.rig = rclpy.create_node("fake_rig", context=self.context)
+        self.pub = {name: self.rig.create_publisher(Float64, name, 10)
+                    for name in ("string_torque", "top_drive_speed", "motor_torque")}
+        self.clock = self.rig.create_publisher(Clock, "/clock", 10)
+        self.commands = []
+        self.rig.create_subscription(Float64, "cmd_speed",
+                                     lambda msg: self.commands.append(msg.data), 100)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.ctl)
+        self.executor.add_node(self.rig)
+
+    def measure(self, speed=None, torque=None, motor=None):
+        for name, value in (("top_drive_speed", speed), ("string_torque", torque),
+                            ("motor_torque", motor)):
+            if value is not None:
+                self.pub[name].publish(Float64(data=float(value)))
+
+    def tick(self, seconds):
+        msg = Clock()
+        msg.clock.sec = int(seconds)
+        msg.clock.nanosec = round((seconds - int(seconds)) * 1e9)
+        self.clock.publish(msg)
+
+    def spin_until(self, condition, timeout=TIMEOUT):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+            if condition():
+                return True
+        return False
+
+    def spin_for(self, seconds):
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def close(self):
+        self.executor.shutdown()
+        self.ctl.destroy_node()
+        self.rig.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def harness():
+    made = []
+
+    def make(*overrides):
+        h = Harness(overrides)
+        made.append(h)
+        return h
+
+    yield make
+    for h in made:
+        h.close()
+
+
+def connected(h):
+    return (h.rig.count_subscribers("top_drive_speed") > 0
+            and h.rig.count_publishers("cmd_speed") > 0 and h.ctl.count_subscribers(
+                "cmd_speed") > 0)
+
+
+def test_waits_for_speed_then_ramps_on_wall_time(harness):
+    h = harness(Parameter("max_acceleration", value=10.0))
+    assert h.spin_until(lambda: connected(h))
+    h.spin_for(0.3)
+    assert h.commands == []  # nothing before the top drive's speed is known
+    assert h.spin_until(lambda: (h.measure(speed=0.0, torque=0.0) or True) and
+                        len(h.commands) >= 20)
+    assert h.commands[0] < 5.0
+    assert all(b >= a for a, b in zip(h.commands, h.commands[1:], strict=False))
+    assert max(h.commands) <= 50.0
+
+
+def test_rejects_bad_parameters_with_reason(harness):
+    h = harness()
+    result = h.ctl.set_parameters([Parameter("setpoint", value=150.0)])[0]
+    assert not result.successful and "max_speed" in result.reason
+    result = h.ctl.set_parameters([Parameter("mode", value="turbo")])[0]
+    assert not result.successful and "mode" in result.reason
+    result = h.ctl.set_parameters([Parameter("impedance", value=-3.0)])[0]
+    assert not result.successful
+    result = h.ctl.set_parameters([Parameter("profile.times", value=[0.0, 5.0, 1.0]),
+                                   Parameter("profile.speeds", value=[0.0, 1.0, 2.0])])
+    assert not all(r.successful for r in result)
+    result = h.ctl.set_parameters_atomically([Parameter("min_speed", value=60.0),
+                                              Parameter("setpoint", value=70.0)])
+    assert result.successful
+    assert h.ctl.settings["setpoint"] == 70.0 and h.ctl.controller.settings["min_speed"] == 60.0
+    desc = h.ctl.describe_parameter("impedance")
+    assert "N*m*s/rad" in desc.description and desc.floating_point_range
+
+
+def test_follows_sim_time_and_pauses_with_the_clock(harness):
+    h = harness(Parameter("use_sim_time", value=True), Parameter("max_acceleration", value=10.0))
+    assert h.spin_until(lambda: connected(h) and h.ctl.count_subscribers("/clock") > 0)
+    h.tick(100.0)
+    h.measure(speed=0.0, torque=0.0)
+    assert h.spin_until(lambda: h.ctl.received["top_drive_speed"] > 0)
+    # 2 s of sim time in 10 ms ticks, as fast as we can send them (faster than real time).
+    t = 100.0
+    for _ in range(200):
+        t += 0.01
+        h.tick(t)
+        h.spin_for(0.002)
+    assert h.spin_until(lambda: h.ctl.controller._t is not None
+                        and h.ctl.controller._t > 101.99)
+    # The ramp follows sim time, not wall time: 2 s at 10 rad/s^2 -> 20 rad/s.
+    assert h.commands[-1] == pytest.approx(20.0, abs=0.5)
+    # Paused clock: no more commands.
+    count = len(h.commands)
+    h.spin_for(0.5)
+    assert len(h.commands) <= count + 1
+
+
+def test_mode_changes_at_run_time_over_the_parameter_service(harness):
+    h = harness()
+    client_node = rclpy.create_node("demo_client", context=h.context)
+    h.executor.add_node(client_node)
+    client = AsyncParameterClient(client_node, "controller")
+    assert h.spin_until(lambda: client.services_are_ready())
+    assert h.spin_until(lambda: (h.measure(speed=50.0, torque=38000.0) or True)
+                        and len(h.commands) >= 3)
+    future = client.set_parameters([Parameter("mode", value="ztorque")])
+    assert h.spin_until(future.done)
+    assert future.result().results[0].successful
+    assert h.ctl.controller.mode == "ztorque"
+    future = client.set_parameters([Parameter("ztorque.gain", value=-1.0)])
+    assert h.spin_until(future.done)
+    assert not future.result().results[0].successful
+    # A torque rise of 4094 N*m slows the top drive by about 4094 / 409.4 = 10 rad/s.
+    h.commands.clear()
+    assert h.spin_until(lambda: (h.measure(speed=50.0, torque=38000.0 + 4094.0) or True)
+                        and len(h.commands) >= 3 and h.commands[-1] < 45.0)
+    assert min(h.commands) > 35.0
+    client_node.destroy_node()
+
+
+def test_control_rate_change_restarts_timer(harness):
+    h = harness()
+    assert h.ctl.set_parameters([Parameter("control_rate_hz", value=20.0)])[0].successful
+    assert h.ctl._timer.timer_period_ns == 50_000_000
