@@ -1,0 +1,575 @@
+"""The ``rig`` node: the simulated drilling rig on the ROS graph.
+
+External controllers drive it over ``cmd_speed`` / ``cmd_torque`` / ``cmd_wob`` (Float64) and
+read its outputs (Float64 topics, ``joint_states``, ``/clock``, ``diagnostics``). Three timing
+modes (see README): real time (default; sim time follows the steady clock times
+``real_time_factor``), as fast as possible (``real_time_factor: 0``) and ``lockstep`` (one
+publish period per command message, bit-identical to ``drill-sim simulate``).
+
+The physics is :class:`drill_sim_ros.physics.RigModel`; timing and bookkeeping are in
+:mod:`drill_sim_ros.pacing`. This module is the ROS glue. Real-time and as-fast-as-possible
+stepping runs in a pacing thread that sleeps to absolute steady-clock deadlines (rclpy's
+executor is too coarse for a 1 kHz tick); callbacks run in the executor and share one lock
+with it, so commands, parameter changes, pause and reset all take effect between steps.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import SetBool, Trigger
+
+from .pacing import (
+    LockstepGate,
+    RealTimePacer,
+    RejectCounter,
+    StickSlipWindow,
+    TimingStats,
+    steps_per_period,
+)
+from .physics import OUTPUT_FIELDS, PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
+
+__all__ = ["COMMAND_QOS", "FLOAT_TOPICS", "OUTPUT_QOS", "RigNode", "main"]
+
+#: Float64 output topics (relative names) and the Outputs field each carries.
+FLOAT_TOPICS = ("bit_speed", "top_drive_speed", "string_torque", "friction_torque",
+                "bit_torque", "motor_torque")
+COMMAND_TOPICS = ("cmd_speed", "cmd_torque", "cmd_wob")
+JOINTS = ("top_drive", "bit")
+SSI_WINDOW_S = 10.0
+DIAGNOSTICS_PERIOD_S = 1.0
+
+OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+COMMAND_QOS = OUTPUT_QOS
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+
+_F = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
+_ROS_TYPES = {
+    "double": ParameterType.PARAMETER_DOUBLE,
+    "integer": ParameterType.PARAMETER_INTEGER,
+    "bool": ParameterType.PARAMETER_BOOL,
+    "string": ParameterType.PARAMETER_STRING,
+    "double_array": ParameterType.PARAMETER_DOUBLE_ARRAY,
+}
+_READ_ONLY = {"lockstep"}  # the node's mode; fixed for its lifetime
+_RCLPY_OWNED = {"use_sim_time"}  # declared by rclpy itself
+_AS_COMMAND = {"drive.speed_setpoint": "speed_setpoint", "drive.torque": "torque",
+               "friction.wob": "wob"}
+
+
+def descriptor_for(spec: Any) -> ParameterDescriptor:
+    """A ParameterDescriptor from a physics ParamSpec: type, description with unit, range."""
+    text = spec.description
+    if spec.unit:
+        text += f" [{spec.unit}]"
+    if spec.name in _READ_ONLY:
+        text += " (read-only)"
+    elif spec.structural:
+        text += " (structural: a new value is applied on ~/reset)"
+    desc = ParameterDescriptor(name=spec.name, type=_ROS_TYPES[spec.kind], description=text,
+                               read_only=spec.name in _READ_ONLY)
+    if spec.choices:
+        desc.additional_constraints = "one of: " + ", ".join(spec.choices)
+    finite = (spec.low is not None and spec.high is not None
+              and math.isfinite(spec.low) and math.isfinite(spec.high))
+    if finite and spec.kind == "double":
+        desc.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
+    elif finite and spec.kind == "integer":
+        desc.integer_range = [IntegerRange(
+            from_value=int(spec.low), to_value=int(spec.high), step=1)]
+    elif spec.low is not None and math.isfinite(spec.low):
+        desc.additional_constraints = f">= {spec.low:g}"
+    return desc
+
+
+def _plain(value: Any) -> Any:
+    """A parameter value as plain Python (arrays as lists)."""
+    if isinstance(value, (str, bytes, bool, int, float)) or value is None:
+        return value
+    if isinstance(value, Sequence) or hasattr(value, "tolist"):
+        return list(value)
+    return value
+
+
+def _stamp(seconds: float) -> Time:
+    ns = round(seconds * 1e9)
+    sec, nanosec = divmod(ns, 1_000_000_000)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+class RigNode(Node):
+    """The simulated rig. Raises ConfigError (after cleaning up) for bad parameters."""
+
+    def __init__(self, *, context: rclpy.context.Context | None = None,
+                 namespace: str | None = None, cli_args: list[str] | None = None,
+                 parameter_overrides: list[Parameter] | None = None,
+                 use_global_arguments: bool = True) -> None:
+        super().__init__("rig", context=context, namespace=namespace, cli_args=cli_args,
+                         parameter_overrides=parameter_overrides,
+                         use_global_arguments=use_global_arguments)
+        try:
+            self._setup()
+        except BaseException:
+            self._stop_thread()
+            super().destroy_node()
+            raise
+
+    # ------------------------------------------------------------------ set-up
+    def _setup(self) -> None:
+        overrides = {name: _plain(p.value)
+                     for name, p in getattr(self, "_parameter_overrides", {}).items()}
+        cfg = RigConfig.from_params(overrides)  # ConfigError names the parameter
+        for spec in PARAMETERS:
+            if spec.name in _RCLPY_OWNED and self.has_parameter(spec.name):
+                continue
+            self.declare_parameter(spec.name, cfg.values[spec.name], descriptor_for(spec),
+                                   ignore_override=True)
+        self._lock = threading.RLock()
+        self._cond = threading.Condition(self._lock)
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._cfg = cfg  # what the model runs
+        self._pending = cfg  # every parameter as set (structural ones wait for ~/reset)
+        self._staged: tuple[RigConfig, RigConfig, dict[str, Any]] | None = None
+        RigModel(cfg).run(1)  # compile (or load the numba cache) before the clock starts
+        self.model = RigModel(cfg)
+        self.lockstep = bool(cfg.values["lockstep"])
+        self.paused = False
+        self._k = steps_per_period(cfg.rate_hz, cfg.values["publish_rate_hz"])
+        self._publish_clock = bool(cfg.values["publish_clock"])
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        now = time.monotonic()
+        rtf = cfg.values["real_time_factor"]
+        self.pacer = RealTimePacer(cfg.rate_hz, self._k, rtf if rtf > 0 else 1.0, now)
+        self.stats = TimingStats(now, 0.0)
+        self.window = StickSlipWindow(SSI_WINDOW_S)
+        self.gate = LockstepGate()
+        self.rejects = RejectCounter()
+        self.published = 0
+        self._last_row: list[float] = list(self.model.outputs())
+
+        self._float_pubs = {t: self.create_publisher(Float64, t, OUTPUT_QOS)
+                            for t in FLOAT_TOPICS}
+        self._joint_pub = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
+        self._clock_pub = self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", OUTPUT_QOS)
+        self._float_msgs = {t: Float64() for t in FLOAT_TOPICS}
+        self._joint_msg = JointState(name=list(JOINTS))
+        self._clock_msg = ClockMsg()
+        for topic, field in zip(COMMAND_TOPICS, ("speed_setpoint", "torque", "wob"),
+                                strict=True):
+            self.create_subscription(
+                Float64, topic, lambda msg, t=topic, f=field: self._on_command(t, f, msg),
+                COMMAND_QOS)
+        self.create_service(SetBool, "~/pause", self._on_pause)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics,
+                                             clock=self._steady)
+        if self.lockstep:
+            self._offer_timer = self.create_timer(0.1, self._reoffer, clock=self._steady)
+        with self._lock:
+            self._publish_row(self._last_row)
+            self.gate.offered(now)
+        self.get_logger().info(self._banner())
+        if not self.lockstep:
+            self._thread = threading.Thread(target=self._run_loop, name="rig-pacing",
+                                            daemon=True)
+            self._thread.start()
+
+    def _banner(self) -> str:
+        v = self._cfg.values
+        mode = ("lockstep" if self.lockstep else "as fast as possible"
+                if v["real_time_factor"] == 0 else f"real time x{v['real_time_factor']:g}")
+        return (f"rig: {mode}; {v['rate_hz']:g} Hz steps, outputs every {self._k} steps "
+                f"({self.effective_publish_rate:g} Hz); {len(self._cfg.chain.inertia)} "
+                f"inertias ({v['string.model']}), drive {v['drive.mode']}")
+
+    @property
+    def effective_publish_rate(self) -> float:
+        """The publish rate actually served: rate_hz / whole steps per period, Hz."""
+        return self._cfg.rate_hz / self._k
+
+    @property
+    def config(self) -> RigConfig:
+        """The configuration the model runs now."""
+        return self._cfg
+
+    def destroy_node(self) -> None:
+        """Stop the pacing thread, then destroy the node."""
+        self._stop_thread()
+        super().destroy_node()
+
+    def _stop_thread(self) -> None:
+        stop = getattr(self, "_stop", None)
+        if stop is None:
+            return
+        stop.set()
+        with self._cond:
+            self._cond.notify_all()
+        thread = self._thread
+        if thread is not None and thread is not threading.current_thread():
+            thread.join(timeout=5.0)
+
+    # ------------------------------------------------------------------ publishing
+    def _publish_row(self, row: Sequence[float]) -> None:
+        """Publish one output row (OUTPUT_FIELDS order); call with the lock held."""
+        for topic in FLOAT_TOPICS:
+            msg = self._float_msgs[topic]
+            msg.data = float(row[_F[topic]])
+            self._float_pubs[topic].publish(msg)
+        stamp = _stamp(row[_F["time"]])
+        if self._publish_clock:
+            self._clock_msg.clock = stamp
+            self._clock_pub.publish(self._clock_msg)
+        js = self._joint_msg
+        js.header.stamp = stamp
+        js.position = [float(row[_F["top_drive_angle"]]), float(row[_F["bit_angle"]])]
+        js.velocity = [float(row[_F["top_drive_speed"]]), float(row[_F["bit_speed"]])]
+        js.effort = [float(row[_F["motor_torque"]]), float(row[_F["bit_torque"]])]
+        self._joint_pub.publish(js)
+        self.published += 1
+
+    def _take_rows(self, rows: Any) -> None:
+        """Bookkeeping for freshly integrated rows (stick-slip window, latest outputs)."""
+        t, speed, stuck = _F["time"], _F["bit_speed"], _F["stuck"]
+        for row in rows:
+            self.window.add(row[t], row[speed], row[stuck] > 0.5)
+        if len(rows):
+            self._last_row = rows[-1].tolist()
+
+    def _advance_period(self) -> None:
+        """Integrate up to the next publish boundary and publish its outputs (lock held)."""
+        step = self.model.step_count
+        n = (step // self._k + 1) * self._k - step
+        rows = self.model.run(n, every=self._k)
+        self._take_rows(rows)
+        self._publish_row(self._last_row)
+
+    # ------------------------------------------------------------------ pacing thread
+    def _run_loop(self) -> None:
+        try:
+            while not self._stop.is_set():
+                with self._cond:
+                    if self.paused:
+                        self._cond.wait(0.1)
+                        continue
+                    if self._cfg.values["real_time_factor"] == 0.0:
+                        self._fast_chunk()
+                    else:
+                        wait = self._real_time_tick()
+                        if wait > 0.0:
+                            self._cond.wait(wait)
+                        continue
+                time.sleep(0)  # let the executor thread take the GIL between chunks
+        except Exception as exc:  # the context went away (shutdown) or a publisher died
+            if not self._stop.is_set() and self.context.ok():
+                self.get_logger().error(f"pacing thread stopped: {exc}")
+
+    def _real_time_tick(self) -> float:
+        """Integrate what is due and publish once; returns how long to wait for the next."""
+        now = time.monotonic()
+        step = self.model.step_count
+        n = self.pacer.due(now, step)
+        if n == 0:
+            return self.pacer.deadline(step) - now
+        boundary = step + n
+        rows = self.model.run(n, every=self._k)
+        self._take_rows(rows)
+        self._publish_row(self._last_row)
+        end = time.monotonic()
+        periods = boundary // self._k - step // self._k
+        late = now - self.pacer.boundary_time(self.pacer.next_boundary(step))
+        self.stats.tick(late, periods, end - now, now,
+                        self._k / self.pacer.steps_per_second)
+        return self.pacer.deadline(boundary) - end
+
+    def _fast_chunk(self, budget_s: float = 0.005, periods: int = 10) -> None:
+        """As fast as possible: integrate and publish periods for about ``budget_s``."""
+        t_end = time.monotonic() + budget_s
+        while True:
+            step = self.model.step_count
+            n = (step // self._k + periods) * self._k - step
+            rows = self.model.run(n, every=self._k)
+            self._take_rows(rows)
+            for row in rows:
+                self._publish_row(row)
+            if time.monotonic() >= t_end or self._stop.is_set():
+                return
+
+    # ------------------------------------------------------------------ commands
+    def _on_command(self, topic: str, field: str, msg: Float64) -> None:
+        try:
+            with self._lock:
+                try:
+                    self.model.command(Commands(**{field: float(msg.data)}))
+                except (ConfigError, TypeError, ValueError) as exc:
+                    self._reject(topic, str(exc))
+                if self.lockstep and self.gate.on_command(self.paused):
+                    self._advance_period()
+        except Exception as exc:  # never die on a message
+            self._reject(topic, f"{type(exc).__name__}: {exc}")
+
+    def _reject(self, topic: str, reason: str) -> None:
+        n = self.rejects.reject(topic, reason)
+        self.get_logger().warning(f"rejected {topic} ({n} so far): {reason}",
+                                  throttle_duration_sec=1.0)
+
+    def _reoffer(self) -> None:
+        """Lockstep: until the first command, re-publish the current outputs now and then."""
+        now = time.monotonic()
+        with self._lock:
+            if not self.paused and self.gate.should_reoffer(now):
+                self._publish_row(self._last_row)
+                self.gate.offered(now)
+
+    # ------------------------------------------------------------------ services
+    def _on_pause(self, request: SetBool.Request, response: SetBool.Response
+                  ) -> SetBool.Response:
+        with self._cond:
+            was = self.paused
+            self.paused = bool(request.data)
+            if was and not self.paused:
+                now = time.monotonic()
+                self._reanchor(now)
+                if self.lockstep and self.gate.on_resume():
+                    self._advance_period()
+            self._cond.notify_all()
+            response.success = True
+            state = "paused" if self.paused else "running"
+            response.message = f"{state} at t = {self.model.time:.6f} s"
+        return response
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response
+                  ) -> Trigger.Response:
+        with self._cond:
+            try:
+                self.model.reset(self._pending)
+            except ConfigError as exc:
+                response.success = False
+                response.message = str(exc)
+                return response
+            changed = self._pending.structural_differences(self._cfg)
+            self._cfg = self._pending
+            self._k = steps_per_period(self._cfg.rate_hz, self._cfg.values["publish_rate_hz"])
+            now = time.monotonic()
+            self._reanchor(now)
+            self.window.clear()
+            self.gate.on_reset()
+            self._last_row = list(self.model.outputs())
+            self._publish_row(self._last_row)
+            self.gate.offered(now)
+            self._cond.notify_all()
+            response.success = True
+            response.message = "reset to t = 0" + (
+                f" (applied {', '.join(changed)})" if changed else "")
+        self.get_logger().info(response.message)
+        return response
+
+    def _reanchor(self, now: float) -> None:
+        rtf = self._cfg.values["real_time_factor"]
+        self.pacer.anchor(now, self.model.step_count, rate_hz=self._cfg.rate_hz,
+                          steps_per_period=self._k, real_time_factor=rtf if rtf > 0 else 1.0)
+        self.stats.restart(now, self.model.time)
+
+    # ------------------------------------------------------------------ parameters
+    def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        updates = {p.name: _plain(p.value) for p in params
+                   if p.name in SPECS and p.name not in _RCLPY_OWNED}
+        if not updates:
+            return SetParametersResult(successful=True)
+        try:
+            with self._lock:
+                pending = self._pending.with_updates(updates)
+                running = self._cfg.with_updates(
+                    {n: v for n, v in updates.items() if not SPECS[n].structural})
+        except ConfigError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self._staged = (pending, running, updates)
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, params: list[Parameter]) -> None:
+        staged, self._staged = self._staged, None
+        if staged is None:
+            return
+        pending, running, updates = staged
+        with self._cond:
+            self._pending = pending
+            self.model.apply(running)
+            self._cfg = running
+            for name, field in _AS_COMMAND.items():
+                if name in updates:
+                    self.model.command(Commands(**{field: running.values[name]}))
+            self._publish_clock = bool(running.values["publish_clock"])
+            if {"publish_rate_hz", "real_time_factor"} & updates.keys():
+                self._k = steps_per_period(running.rate_hz, running.values["publish_rate_hz"])
+                self._reanchor(time.monotonic())
+            self._cond.notify_all()
+        structural = [n for n in updates if SPECS[n].structural]
+        if structural:
+            self.get_logger().info(f"{', '.join(structural)}: applied on the next ~/reset")
+
+    # ------------------------------------------------------------------ diagnostics
+    def diagnostics_values(self) -> dict[str, Any]:
+        """Everything the diagnostics message reports, as plain values."""
+        with self._lock:
+            now = time.monotonic()
+            timing = self.stats.snapshot(now, self.model.time)
+            v = self._cfg.values
+            mode = ("lockstep" if self.lockstep else "as_fast_as_possible"
+                    if v["real_time_factor"] == 0 else "real_time")
+            out = {
+                "mode": mode,
+                "paused": self.paused,
+                "sim_time_s": self.model.time,
+                "steps": self.model.step_count,
+                "real_time_factor": v["real_time_factor"],
+                "publish_rate_hz": self.effective_publish_rate,
+                "published": self.published,
+                **timing,
+                "stuck": self._last_row[_F["stuck"]] > 0.5,
+                "bit_speed_rad_s": self._last_row[_F["bit_speed"]],
+                "stick_slip_index": self.window.ssi(),
+                "stick_fraction": self.window.stick_fraction(),
+                "ssi_window_s": self.window.window_s,
+                "speed_setpoint_rad_s": self.model.speed_setpoint,
+                "torque_command_n_m": self.model.torque_command,
+                "wob_n": self.model.wob,
+                "rejected_commands_total": self.rejects.total,
+                **{f"rejected_{t}": self.rejects.counts.get(t, 0) for t in COMMAND_TOPICS},
+                "last_rejection": self.rejects.last_reason,
+                "lockstep_periods": self.gate.periods,
+            }
+        return out
+
+    def _publish_diagnostics(self) -> None:
+        try:
+            d = self.diagnostics_values()
+            name = self.get_fully_qualified_name()
+            timing = DiagnosticStatus(name=f"{name}: timing", hardware_id="drill_sim_ros")
+            late_ms = d["worst_lateness_s"] * 1e3
+            if d["paused"]:
+                timing.message = "paused"
+            elif d["mode"] == "real_time":
+                timing.message = (f"x{d['achieved_real_time_factor']:.3f} of real time, "
+                                  f"{int(d['overruns'])} overruns, worst lateness "
+                                  f"{late_ms:.3f} ms")
+                if d["overruns"] > 0:
+                    timing.level = DiagnosticStatus.WARN
+            else:
+                timing.message = (f"{d['mode']}: x{d['achieved_real_time_factor']:.1f} "
+                                  "of real time")
+            slip = DiagnosticStatus(name=f"{name}: stick-slip", hardware_id="drill_sim_ros")
+            ssi = d["stick_slip_index"]
+            slip.message = ("bit stuck" if d["stuck"] else "bit turning") + (
+                f", SSI {ssi:.3f} over {d['ssi_window_s']:g} s" if math.isfinite(ssi) else "")
+            if d["stick_fraction"] > 0.0:
+                slip.level = DiagnosticStatus.WARN
+            cmds = DiagnosticStatus(name=f"{name}: commands", hardware_id="drill_sim_ros")
+            cmds.message = f"{d['rejected_commands_total']} rejected"
+            if d["rejected_commands_total"]:
+                cmds.level = DiagnosticStatus.WARN
+                cmds.message += f"; last: {d['last_rejection']}"
+            keys = [(timing, ("mode", "paused", "sim_time_s", "steps", "real_time_factor",
+                             "achieved_real_time_factor", "window_s", "ticks", "overruns",
+                             "overruns_total", "skipped_publications",
+                             "skipped_publications_total", "worst_lateness_s",
+                             "worst_lateness_total_s", "tick_jitter_p99_s",
+                             "worst_tick_work_s", "publish_rate_hz", "published",
+                             "lockstep_periods")),
+                    (slip, ("stuck", "bit_speed_rad_s", "stick_slip_index", "stick_fraction",
+                           "ssi_window_s")),
+                    (cmds, ("speed_setpoint_rad_s", "torque_command_n_m", "wob_n",
+                           "rejected_commands_total", "rejected_cmd_speed",
+                           "rejected_cmd_torque", "rejected_cmd_wob", "last_rejection"))]
+            for status, names in keys:
+                status.values = [KeyValue(key=k, value=_text(d[k])) for k in names]
+            arr = DiagnosticArray(status=[timing, slip, cmds])
+            arr.header.stamp = _stamp(d["sim_time_s"])
+            self._diag_pub.publish(arr)
+        except Exception as exc:
+            if self.context.ok():
+                self.get_logger().error(f"diagnostics failed: {exc}",
+                                        throttle_duration_sec=10.0)
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):  # numpy floats included
+        value = float(value)
+        return repr(value) if math.isfinite(value) else str(value)
+    return str(value)
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text or type(exc).__name__
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point ``rig``: exit 0 on SIGINT/SIGTERM, 2 on bad parameters."""
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # rcl could not parse the arguments or the parameter file
+        print(f"rig: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    try:
+        node = RigNode()
+    except ConfigError as exc:
+        print(f"rig: error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        rclpy.try_shutdown()
+        return 0
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    if not node.lockstep:
+        # Bound how long the executor thread can keep the pacing thread off the GIL.
+        sys.setswitchinterval(0.001)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not interrupt
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the clean-up below
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
