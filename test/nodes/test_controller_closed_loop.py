@@ -1,0 +1,105 @@
+"""Closed loop over topics: the ``rig`` and the ``controller`` in separate processes on sim
+time (the rig's /clock, faster than real time), the paper case (config/paper_table1.yaml)."""
+
+import importlib.util
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+if importlib.util.find_spec("drill_sim_ros.rig_node") is None:
+    pytest.skip("the rig node is not there yet", allow_module_level=True)
+
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+
+from drill_sim_ros.physics.metrics import stick_fraction, stick_slip_index  # noqa: E402
+
+PAPER = Path(__file__).resolve().parents[2] / "config" / "paper_table1.yaml"
+DURATION = 90.0  # s of sim time
+RTF = 6.0
+WALL_LIMIT = 240.0
+
+
+def _start(module, *ros_args):
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    return subprocess.Popen([sys.executable, "-m", module, "--ros-args", *ros_args], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+
+
+def _stop(procs):
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def run_closed_loop(mode, **params):
+    """Returns joint_states samples: (sim time s, top-drive speed, bit speed) rows."""
+    ctl_args = ["-p", "use_sim_time:=true", "-p", f"mode:={mode}"]
+    for name, value in params.items():
+        ctl_args += ["-p", f"{name}:={value}"]
+    procs = [_start("drill_sim_ros.controller_node", *ctl_args)]
+    procs.append(_start("drill_sim_ros.rig_node", "-r", "__node:=rig", "--params-file",
+                        str(PAPER), "-p", f"real_time_factor:={RTF}"))
+    context = Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("closed_loop_monitor", context=context)
+    samples = []
+
+    def on_joint_state(msg):
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        samples.append((stamp, msg.velocity[0], msg.velocity[1]))
+
+    node.create_subscription(JointState, "joint_states", on_joint_state, 1000)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    deadline = time.monotonic() + WALL_LIMIT
+    try:
+        while time.monotonic() < deadline and not (samples and samples[-1][0] >= DURATION):
+            executor.spin_once(timeout_sec=0.05)
+            for p in procs:
+                assert p.poll() is None, p.stderr.read().decode()[-2000:]
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        _stop(procs)
+    assert samples and samples[-1][0] >= DURATION, "the closed loop did not reach 90 s"
+    assert [p.returncode for p in procs] == [0, 0]
+    return np.array(samples)
+
+
+def last_30s(a):
+    sel = a[:, 0] > DURATION - 30.0
+    bit = a[sel, 2]
+    return stick_slip_index(bit), stick_fraction(bit == 0.0), float(bit.max())
+
+
+def test_constant_over_topics_gives_full_stick_slip():
+    ssi, stuck, peak = last_30s(run_closed_loop("constant", setpoint=50.0))
+    assert ssi > 1.0
+    assert stuck > 0.1
+    assert peak > 100.0
+
+
+def test_ztorque_over_topics_removes_stick_slip():
+    a = run_closed_loop("ztorque", impedance=409.4)
+    ssi, stuck, peak = last_30s(a)
+    assert ssi < 0.05
+    assert stuck == 0.0
+    assert peak < 55.0
+    assert abs(np.mean(a[a[:, 0] > 60.0, 1]) - 50.0) < 1.0
