@@ -26,7 +26,7 @@ import struct
 import time
 import zlib
 from array import array
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -92,6 +92,8 @@ class BagWriter:
         ros_distro: written into metadata.yaml.
         flush_interval_s: the longest wall time a written message stays in memory.
         compression_level: zstd level (1 = fastest).
+        custom_data: string map stored as ``custom_data`` in metadata.yaml.
+        file_names: split index -> file name (default ``<dirname>_<index>.mcap``).
     """
 
     def __init__(
@@ -106,8 +108,10 @@ class BagWriter:
         flush_interval_s: float = 1.0,
         compression_level: int = 1,
         custom_data: Mapping[str, str] | None = None,
+        file_names: Callable[[int], str] | None = None,
     ) -> None:
         self.path = Path(path)
+        self._file_name = file_names or (lambda index: f"{self.path.name}_{index}.mcap")
         if compression in ("", None):
             compression = "none"
         if compression not in ("zstd", "none"):
@@ -280,6 +284,7 @@ class BagWriter:
             write_metadata_file(self.path, self._metadata())
         finally:
             self._closed = True
+            self._hot = {}  # later writes take the slow path and raise "closed"
             if self._fh is not None and not self._fh.closed:
                 self._fh.close()
 
@@ -354,7 +359,7 @@ class BagWriter:
 
     def _open_file(self) -> None:
         index = len(self._files)
-        rel = f"{self.path.name}_{index}.mcap"
+        rel = self._file_name(index)
         try:
             self._fh = open(self.path / rel, "xb")  # noqa: SIM115 - lives as long as the file
         except OSError as err:

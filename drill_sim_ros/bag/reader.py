@@ -1,0 +1,747 @@
+"""Read rosbag2 bags with MCAP storage (and bare ``.mcap`` files), tolerating truncation.
+
+A file closed properly is read through its summary (chunk indexes, statistics). A file
+without a usable footer (the recorder was killed, the copy was cut short) is scanned record
+by record: everything up to the last complete record is used and a warning names the file
+and how many bytes were ignored. A damaged file (bad magic, a chunk that does not decompress
+or whose CRC does not match, malformed records) raises :class:`BagError` with one line.
+
+Messages come out in log-time order across all chunks and split files (a k-way merge that
+only holds the chunks whose time ranges overlap, so memory stays bounded).
+"""
+
+from __future__ import annotations
+
+import heapq
+import os
+import re
+import struct
+import zlib
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from . import mcap_format as mf
+from . import qos as qos_mod
+from .errors import BagError
+from .metadata import METADATA_FILENAME, load_metadata
+
+__all__ = ["BagMessage", "BagReader", "McapFileInfo", "TopicInfo", "scan_mcap"]
+
+_FIELDS = mf.MESSAGE_FIELDS
+_HEAD = mf.RECORD_HEAD
+
+
+class TopicInfo(NamedTuple):
+    """What a bag knows about one topic."""
+
+    type: str
+    offered_qos_profiles: list[dict[str, Any]]
+    message_count: int = 0
+    type_description_hash: str = ""
+    serialization_format: str = "cdr"
+
+
+class BagMessage(NamedTuple):
+    topic: str
+    type_name: str
+    data: bytes
+    log_time_ns: int
+    publish_time_ns: int
+
+
+@dataclass
+class Channel:
+    id: int
+    schema_id: int
+    topic: str
+    message_encoding: str
+    metadata: dict[str, str]
+
+
+@dataclass
+class Schema:
+    id: int
+    name: str
+    encoding: str
+    data: bytes
+
+
+@dataclass
+class ChunkRef:
+    """Where one chunk's records are (or a run of top-level messages, ``compression=None``)."""
+
+    file_index: int
+    offset: int  # file offset of the compressed records (or of the first message record)
+    size: int  # bytes at offset
+    uncompressed_size: int
+    compression: str | None
+    crc: int
+    start: int
+    end: int
+    channel_counts: dict[int, int] | None = None
+
+
+@dataclass
+class McapFileInfo:
+    """The result of scanning (or reading the summary of) one MCAP file."""
+
+    path: Path
+    size: int
+    profile: str = ""
+    library: str = ""
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    chunks: list[ChunkRef] = field(default_factory=list)
+    channel_counts: dict[int, int] = field(default_factory=dict)
+    message_count: int = 0
+    start_ns: int | None = None
+    end_ns: int | None = None
+    rosbag2_metadata: str | None = None
+    has_summary: bool = False
+    complete: bool = True  # False: truncated (no footer or a partial record at the end)
+    warnings: list[str] = field(default_factory=list)
+
+    def topic_of(self, channel_id: int) -> str:
+        return self.channels[channel_id].topic
+
+
+def _decompress(compression: str, data: bytes, size: int, where: str) -> bytes:
+    try:
+        if compression == "":
+            out = data
+        elif compression == "zstd":
+            import zstandard
+
+            out = zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+        elif compression == "lz4":
+            import lz4.frame
+
+            out = lz4.frame.decompress(data)
+        else:
+            raise BagError(f"{where}: unsupported chunk compression {compression!r}")
+    except BagError:
+        raise
+    except Exception as err:
+        raise BagError(f"{where}: chunk does not decompress ({type(err).__name__})") from None
+    if len(out) != size:
+        raise BagError(f"{where}: chunk size mismatch ({len(out)} != {size} bytes)")
+    return out
+
+
+def _parse_schema(content: bytes) -> Schema:
+    cur = mf.Cursor(content)
+    return Schema(cur.u16(), cur.string(), cur.string(), cur.byte_array())
+
+
+def _parse_channel(content: bytes) -> Channel:
+    cur = mf.Cursor(content)
+    return Channel(cur.u16(), cur.u16(), cur.string(), cur.string(), cur.string_map())
+
+
+def _parse_metadata_record(content: bytes) -> tuple[str, dict[str, str]]:
+    cur = mf.Cursor(content)
+    return cur.string(), cur.string_map()
+
+
+class _Scanner:
+    """Builds an :class:`McapFileInfo` for one file."""
+
+    def __init__(self, path: Path, file_index: int) -> None:
+        self.path = path
+        self.file_index = file_index
+        try:
+            self.fh = open(path, "rb")  # noqa: SIM115 - closed in run()
+        except FileNotFoundError:
+            raise BagError(f"{path}: no such file") from None
+        except OSError as err:
+            raise BagError(f"{path}: cannot open ({err.strerror})") from None
+        self.size = os.fstat(self.fh.fileno()).st_size
+        self.info = McapFileInfo(path=path, size=self.size)
+        self.data_start = 0
+        self.data_end: int | None = None  # known once a valid footer was found
+
+    def run(self) -> McapFileInfo:
+        try:
+            self._header()
+            if not self._read_summary():
+                self._scan()
+            return self.info
+        except (ValueError, struct.error, UnicodeDecodeError) as err:
+            raise BagError(f"{self.path}: malformed MCAP record ({err})") from None
+        finally:
+            self.fh.close()
+
+    def _read(self, offset: int, size: int) -> bytes:
+        self.fh.seek(offset)
+        return self.fh.read(size)
+
+    def _header(self) -> None:
+        head = self._read(0, 8 + 9)
+        if len(head) < 8 or head[:8] != mf.MAGIC:
+            if not head:
+                raise BagError(f"{self.path}: empty file, not an MCAP bag")
+            raise BagError(f"{self.path}: not an MCAP file (bad magic)")
+        if len(head) < 17:
+            self._truncated(8)
+            self.data_start = self.size
+            return
+        opcode, length = _HEAD.unpack_from(head, 8)
+        if opcode != mf.OP_HEADER:
+            raise BagError(f"{self.path}: MCAP file does not start with a Header record")
+        if 17 + length > self.size:
+            self._truncated(8)
+            self.data_start = self.size
+            return
+        cur = mf.Cursor(self._read(17, length))
+        self.info.profile = cur.string()
+        self.info.library = cur.string()
+        self.data_start = 17 + length
+
+    def _truncated(self, good_until: int) -> None:
+        info = self.info
+        if info.complete:
+            info.complete = False
+            lost = self.size - good_until
+            info.warnings.append(
+                f"{self.path.name}: truncated (no footer; {lost} trailing bytes ignored); "
+                "reading what was written"
+            )
+
+    # ---------------------------------------------------------------- summary path
+
+    def _read_summary(self) -> bool:
+        if self.size < self.data_start + mf.FOOTER_TOTAL:
+            return False
+        tail = self._read(self.size - mf.FOOTER_TOTAL, mf.FOOTER_TOTAL)
+        if tail[-8:] != mf.MAGIC:
+            return False
+        opcode, length = _HEAD.unpack_from(tail, 0)
+        if opcode != mf.OP_FOOTER or length != mf.FOOTER_LENGTH:
+            return False
+        summary_start, _summary_offset_start, _crc = struct.unpack_from("<QQI", tail, 9)
+        footer_start = self.size - mf.FOOTER_TOTAL
+        if summary_start == 0:
+            self.data_end = footer_start
+            return False  # a complete file without a summary: scan it
+        if not self.data_start <= summary_start <= footer_start:
+            raise BagError(f"{self.path}: footer points outside the file (corrupt)")
+        blob = self._read(summary_start, footer_start - summary_start)
+        info = self.info
+        stats_seen = False
+        pos = 0
+        chunk_indexes: list[tuple] = []
+        while pos < len(blob):
+            if pos + 9 > len(blob):
+                raise BagError(f"{self.path}: summary section is corrupt")
+            opcode, length = _HEAD.unpack_from(blob, pos)
+            content = blob[pos + 9 : pos + 9 + length]
+            if len(content) != length:
+                raise BagError(f"{self.path}: summary section is corrupt")
+            pos += 9 + length
+            if opcode == mf.OP_SCHEMA:
+                s = _parse_schema(content)
+                info.schemas[s.id] = s
+            elif opcode == mf.OP_CHANNEL:
+                c = _parse_channel(content)
+                info.channels[c.id] = c
+            elif opcode == mf.OP_STATISTICS:
+                cur = mf.Cursor(content)
+                info.message_count = cur.u64()
+                cur.u16(), cur.u32(), cur.u32(), cur.u32(), cur.u32()
+                start, end = cur.u64(), cur.u64()
+                info.channel_counts = cur.u16_u64_map()
+                if info.message_count:
+                    info.start_ns, info.end_ns = start, end
+                stats_seen = True
+            elif opcode == mf.OP_CHUNK_INDEX:
+                cur = mf.Cursor(content)
+                start, end, offset, chunk_length = cur.u64(), cur.u64(), cur.u64(), cur.u64()
+                index_offsets = cur.u16_u64_map()
+                index_length = cur.u64()
+                compression = cur.string()
+                compressed, uncompressed = cur.u64(), cur.u64()
+                chunk_indexes.append(
+                    (start, end, offset, chunk_length, compression, compressed, uncompressed)
+                )
+                del index_offsets, index_length
+            elif opcode == mf.OP_METADATA_INDEX:
+                cur = mf.Cursor(content)
+                offset, rec_length = cur.u64(), cur.u64()
+                if cur.string() == "rosbag2":
+                    rec = self._read(offset, rec_length)
+                    if len(rec) == rec_length and rec[0] == mf.OP_METADATA:
+                        name, meta = _parse_metadata_record(rec[9:])
+                        if name == "rosbag2":
+                            info.rosbag2_metadata = meta.get("serialized_metadata")
+            elif opcode == mf.OP_SUMMARY_OFFSET:
+                continue
+        if not chunk_indexes and (info.message_count or not stats_seen):
+            # no chunk index to locate the messages with: scan the data section
+            self.data_end = summary_start
+            info.message_count, info.channel_counts = 0, {}
+            info.start_ns = info.end_ns = None
+            return False
+        for start, end, offset, chunk_length, compression, compressed, uncompressed in sorted(
+            chunk_indexes, key=lambda c: c[2]
+        ):
+            fixed = self._read(offset, 9 + 32)
+            if len(fixed) < 41 or fixed[0] != mf.OP_CHUNK:
+                raise BagError(f"{self.path}: chunk index points at no chunk (corrupt)")
+            (crc,) = struct.unpack_from("<I", fixed, 9 + 24)
+            data_offset = offset + 9 + 28 + 4 + len(compression.encode()) + 8
+            if data_offset + compressed > offset + chunk_length:
+                raise BagError(f"{self.path}: chunk index and chunk disagree (corrupt)")
+            info.chunks.append(
+                ChunkRef(
+                    self.file_index,
+                    data_offset,
+                    compressed,
+                    uncompressed,
+                    compression,
+                    crc,
+                    start,
+                    end,
+                )
+            )
+        info.has_summary = True
+        if not stats_seen:
+            self._counts_from_chunks()
+        return True
+
+    def _counts_from_chunks(self) -> None:
+        for chunk in self.info.chunks:
+            self._count_chunk(chunk, self._chunk_bytes(chunk))
+
+    def _chunk_bytes(self, chunk: ChunkRef) -> bytes:
+        raw = self._read(chunk.offset, chunk.size)
+        if len(raw) != chunk.size:
+            raise BagError(f"{self.path}: chunk extends past the end of the file (corrupt)")
+        return _verify(self.path, chunk, raw)
+
+    # ---------------------------------------------------------------- scan path
+
+    def _scan(self) -> None:
+        """Walk the data section record by record (no summary, or no footer)."""
+        info = self.info
+        end = self.size if self.data_end is None else self.data_end
+        pos = self.data_start
+        run: ChunkRef | None = None  # current run of top-level messages
+        fh = self.fh
+        while pos < end:
+            fh.seek(pos)
+            head = fh.read(9)
+            if len(head) < 9:
+                self._truncated(pos)
+                break
+            opcode, length = _HEAD.unpack(head)
+            if pos + 9 + length > end:
+                self._truncated(pos)
+                break
+            if opcode == mf.OP_MESSAGE:
+                if length < 22:
+                    raise BagError(f"{self.path}: malformed message record at byte {pos}")
+                channel_id, _seq, log_time, _pub = _FIELDS.unpack(fh.read(22))
+                if run is None:
+                    run = ChunkRef(self.file_index, pos, 0, 0, None, 0, log_time, log_time, {})
+                run.size = pos + 9 + length - run.offset
+                run.start = min(run.start, log_time)
+                run.end = max(run.end, log_time)
+                run.channel_counts[channel_id] = run.channel_counts.get(channel_id, 0) + 1
+                pos += 9 + length
+                continue
+            if run is not None:
+                info.chunks.append(run)
+                run = None
+            if opcode == mf.OP_DATA_END or opcode == mf.OP_FOOTER:
+                break
+            content = fh.read(length)
+            if opcode == mf.OP_SCHEMA:
+                s = _parse_schema(content)
+                info.schemas.setdefault(s.id, s)
+            elif opcode == mf.OP_CHANNEL:
+                c = _parse_channel(content)
+                info.channels.setdefault(c.id, c)
+            elif opcode == mf.OP_CHUNK:
+                self._scan_chunk(pos, content)
+            elif opcode == mf.OP_METADATA:
+                name, meta = _parse_metadata_record(content)
+                if name == "rosbag2":
+                    info.rosbag2_metadata = meta.get("serialized_metadata")
+            pos += 9 + length
+        if run is not None:
+            info.chunks.append(run)
+        if self.data_end is None:
+            # no valid footer: the file was not closed (or was cut short)
+            self._truncated(pos)
+        for chunk in info.chunks:
+            if chunk.compression is None:
+                self._count(chunk.channel_counts or {}, chunk.start, chunk.end)
+
+    def _scan_chunk(self, pos: int, content: bytes) -> None:
+        cur = mf.Cursor(content)
+        start, end, uncompressed, crc = mf.CHUNK_FIXED.unpack(cur.take(28))
+        compression = cur.string()
+        compressed = cur.u64()
+        data_offset = pos + 9 + cur.pos
+        if cur.pos + compressed > len(content):
+            raise BagError(f"{self.path}: chunk at byte {pos} is malformed")
+        chunk = ChunkRef(
+            self.file_index, data_offset, compressed, uncompressed, compression, crc, start, end
+        )
+        raw = _verify(self.path, chunk, content[cur.pos : cur.pos + compressed])
+        # schemas and channels may sit inside chunks (rosbag2's C++ writer puts them there)
+        p = 0
+        counts: dict[int, int] = {}
+        lo, hi = None, None
+        size = len(raw)
+        while p + 9 <= size:
+            opcode, length = _HEAD.unpack_from(raw, p)
+            if p + 9 + length > size:
+                raise BagError(f"{self.path}: record overruns its chunk at byte {pos}")
+            if opcode == mf.OP_MESSAGE:
+                channel_id, _seq, log_time, _pub = _FIELDS.unpack_from(raw, p + 9)
+                counts[channel_id] = counts.get(channel_id, 0) + 1
+                lo = log_time if lo is None or log_time < lo else lo
+                hi = log_time if hi is None or log_time > hi else hi
+            elif opcode == mf.OP_SCHEMA:
+                s = _parse_schema(raw[p + 9 : p + 9 + length])
+                self.info.schemas.setdefault(s.id, s)
+            elif opcode == mf.OP_CHANNEL:
+                c = _parse_channel(raw[p + 9 : p + 9 + length])
+                self.info.channels.setdefault(c.id, c)
+            p += 9 + length
+        if counts:
+            chunk.start, chunk.end = lo, hi
+            chunk.channel_counts = counts
+            self.info.chunks.append(chunk)
+            self._count(counts, lo, hi)
+
+    def _count_chunk(self, chunk: ChunkRef, raw: bytes) -> None:
+        counts: dict[int, int] = {}
+        for channel_id, log_time, _pub, _data in _iter_messages(raw):
+            counts[channel_id] = counts.get(channel_id, 0) + 1
+            del log_time
+        chunk.channel_counts = counts
+        self._count(counts, chunk.start, chunk.end)
+
+    def _count(self, counts: dict[int, int], start: int, end: int) -> None:
+        info = self.info
+        n = sum(counts.values())
+        if not n:
+            return
+        for channel_id, count in counts.items():
+            info.channel_counts[channel_id] = info.channel_counts.get(channel_id, 0) + count
+        info.message_count += n
+        info.start_ns = start if info.start_ns is None else min(info.start_ns, start)
+        info.end_ns = end if info.end_ns is None else max(info.end_ns, end)
+
+
+def _verify(path: Path, chunk: ChunkRef, data: bytes) -> bytes:
+    where = f"{path}"
+    raw = _decompress(chunk.compression or "", data, chunk.uncompressed_size, where)
+    if chunk.crc and zlib.crc32(raw) != chunk.crc:
+        raise BagError(f"{where}: chunk CRC mismatch (corrupt data)")
+    return raw
+
+
+def _iter_messages(raw: bytes) -> Iterator[tuple[int, int, int, bytes]]:
+    """(channel_id, log_time, publish_time, data) of the Message records in ``raw``."""
+    p = 0
+    size = len(raw)
+    unpack_head = _HEAD.unpack_from
+    unpack_fields = _FIELDS.unpack_from
+    while p + 9 <= size:
+        opcode, length = unpack_head(raw, p)
+        body = p + 9
+        p = body + length
+        if p > size:
+            raise ValueError("record overruns its chunk")
+        if opcode == 5:
+            channel_id, _seq, log_time, pub = unpack_fields(raw, body)
+            yield channel_id, log_time, pub, raw[body + 22 : p]
+
+
+def scan_mcap(path: str | os.PathLike[str], file_index: int = 0) -> McapFileInfo:
+    """Summary or scan of one MCAP file (BagError if it is not a readable MCAP file)."""
+    return _Scanner(Path(path), file_index).run()
+
+
+_SPLIT = re.compile(r"_(\d+)\.mcap$")
+
+
+def _mcap_files(directory: Path) -> list[Path]:
+    files = [p for p in directory.iterdir() if p.suffix == ".mcap" and p.is_file()]
+
+    def order(p: Path) -> tuple[int, str]:
+        m = _SPLIT.search(p.name)
+        return (int(m.group(1)) if m else -1, p.name)
+
+    return sorted(files, key=order)
+
+
+class BagReader:
+    """Open a bag directory or a bare ``.mcap`` file.
+
+    Attributes:
+        path: what was opened.
+        files: the MCAP files read, in order.
+        topics: topic name -> :class:`TopicInfo` (type, offered QoS profiles, count, ...).
+        metadata: the parsed metadata.yaml inner mapping, or None if it was absent/unusable.
+        warnings: one-line warnings (truncated files, stale metadata); each is also passed to
+            ``on_warning`` when given.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        on_warning: Callable[[str], None] | None = None,
+    ) -> None:
+        self.path = Path(path)
+        self.warnings: list[str] = []
+        self._on_warning = on_warning
+        self.metadata: dict[str, Any] | None = None
+        if not self.path.exists():
+            raise BagError(f"{self.path}: no such bag (file or directory)")
+        if self.path.is_dir():
+            self.files = self._files_of_directory()
+        else:
+            self.files = [self.path]
+        self.file_infos = [scan_mcap(p, i) for i, p in enumerate(self.files)]
+        for info in self.file_infos:
+            for w in info.warnings:
+                self._warn(w)
+            if info.profile and info.profile != "ros2":
+                self._warn(f"{info.path.name}: MCAP profile is {info.profile!r}, not 'ros2'")
+        self.topics = self._collect_topics()
+
+    # ---------------------------------------------------------------- opening
+
+    def _warn(self, text: str) -> None:
+        self.warnings.append(text)
+        if self._on_warning is not None:
+            self._on_warning(text)
+
+    def _files_of_directory(self) -> list[Path]:
+        directory = self.path
+        on_disk = _mcap_files(directory)
+        meta_path = directory / METADATA_FILENAME
+        if meta_path.exists():
+            try:
+                meta = load_metadata(directory)
+            except BagError as err:
+                self._warn(f"ignoring unusable {METADATA_FILENAME}: {err}")
+                meta = None
+            if meta is not None:
+                if meta.get("storage_identifier", "mcap") != "mcap":
+                    raise BagError(
+                        f"{directory}: storage {meta.get('storage_identifier')!r} is not "
+                        "supported (only mcap)"
+                    )
+                listed = [directory / Path(p).name for p in meta["relative_file_paths"]]
+                missing = [p.name for p in listed if not p.exists()]
+                extra = [p.name for p in on_disk if p not in listed]
+                if missing:
+                    if not on_disk:
+                        raise BagError(
+                            f"{directory}: files listed in {METADATA_FILENAME} are missing: "
+                            f"{', '.join(missing)}"
+                        )
+                    self._warn(
+                        f"{METADATA_FILENAME} is stale (missing {', '.join(missing)}); "
+                        "reading the MCAP files in the directory"
+                    )
+                    return on_disk
+                if extra:
+                    self._warn(
+                        f"{METADATA_FILENAME} is stale (does not list {', '.join(extra)}); "
+                        "reading all MCAP files in the directory"
+                    )
+                    return on_disk
+                self.metadata = meta
+                return listed
+        if not on_disk:
+            raise BagError(f"{directory}: not a bag (no {METADATA_FILENAME} and no .mcap files)")
+        if not meta_path.exists():
+            self._warn(f"no {METADATA_FILENAME}; reading the MCAP files directly")
+        return on_disk
+
+    def _collect_topics(self) -> dict[str, TopicInfo]:
+        topics: dict[str, dict[str, Any]] = {}
+        if self.metadata is not None:
+            for entry in self.metadata["topics_with_message_count"]:
+                meta = entry["topic_metadata"]
+                topics[meta["name"]] = {
+                    "type": meta["type"],
+                    "offered_qos_profiles": list(meta["offered_qos_profiles"]),
+                    "type_description_hash": meta.get("type_description_hash", ""),
+                    "serialization_format": meta.get("serialization_format", "cdr"),
+                    "message_count": 0,
+                }
+        for info in self.file_infos:
+            for channel_id, channel in info.channels.items():
+                schema = info.schemas.get(channel.schema_id)
+                entry = topics.get(channel.topic)
+                if entry is None:
+                    try:
+                        profiles = qos_mod.parse_profiles(
+                            channel.metadata.get("offered_qos_profiles", "")
+                        )
+                    except BagError as err:
+                        self._warn(f"{channel.topic}: ignoring QoS metadata ({err})")
+                        profiles = []
+                    entry = topics[channel.topic] = {
+                        "type": schema.name if schema else "",
+                        "offered_qos_profiles": profiles,
+                        "type_description_hash": channel.metadata.get("topic_type_hash", ""),
+                        "serialization_format": channel.message_encoding,
+                        "message_count": 0,
+                    }
+                entry["message_count"] += info.channel_counts.get(channel_id, 0)
+        return {name: TopicInfo(**fields) for name, fields in topics.items()}
+
+    # ---------------------------------------------------------------- summary values
+
+    @property
+    def message_count(self) -> int:
+        return sum(i.message_count for i in self.file_infos)
+
+    @property
+    def start_ns(self) -> int | None:
+        starts = [i.start_ns for i in self.file_infos if i.start_ns is not None]
+        return min(starts) if starts else None
+
+    @property
+    def end_ns(self) -> int | None:
+        ends = [i.end_ns for i in self.file_infos if i.end_ns is not None]
+        return max(ends) if ends else None
+
+    @property
+    def complete(self) -> bool:
+        """False when any file was truncated."""
+        return all(i.complete for i in self.file_infos)
+
+    def verify(self) -> None:
+        """Decompress and check (CRC, record framing) every chunk; BagError if corrupt."""
+        _verify_all(self)
+
+    # ---------------------------------------------------------------- messages
+
+    def messages(
+        self,
+        topics: Iterable[str] | None = None,
+        *,
+        start_ns: int | None = None,
+        end_ns: int | None = None,
+    ) -> Iterator[BagMessage]:
+        """Yield :class:`BagMessage` (topic, type_name, data, log_time_ns, publish_time_ns)
+        in log-time order; ``start_ns <= log_time < end_ns`` when given."""
+        wanted = None if topics is None else set(topics)
+        lo = -1 if start_ns is None else start_ns
+        hi = 1 << 64 if end_ns is None else end_ns
+        # per file: channel id -> (topic, type) for the channels we want
+        selections: list[dict[int, tuple[str, str]]] = []
+        for info in self.file_infos:
+            sel: dict[int, tuple[str, str]] = {}
+            for channel_id, channel in info.channels.items():
+                if wanted is not None and channel.topic not in wanted:
+                    continue
+                schema = info.schemas.get(channel.schema_id)
+                type_name = (
+                    schema.name
+                    if schema
+                    else self.topics.get(channel.topic, TopicInfo("", [])).type
+                )
+                sel[channel_id] = (channel.topic, type_name)
+            selections.append(sel)
+        sources = [
+            chunk
+            for info, sel in zip(self.file_infos, selections, strict=True)
+            for chunk in info.chunks
+            if chunk.end >= lo
+            and chunk.start < hi
+            and (chunk.channel_counts is None or any(c in sel for c in chunk.channel_counts))
+        ]
+        sources.sort(key=lambda c: (c.start, c.file_index, c.offset))
+        handles: dict[int, Any] = {}
+        try:
+            yield from self._merge(sources, selections, handles, lo, hi)
+        finally:
+            for fh in handles.values():
+                fh.close()
+
+    def _load(
+        self,
+        chunk: ChunkRef,
+        selections: list[dict[int, tuple[str, str]]],
+        handles: dict[int, Any],
+        lo: int,
+        hi: int,
+    ) -> list[tuple[int, int, int, int, str, str, bytes]]:
+        fh = handles.get(chunk.file_index)
+        path = self.files[chunk.file_index]
+        if fh is None:
+            try:
+                fh = handles[chunk.file_index] = open(path, "rb")  # noqa: SIM115
+            except OSError as err:
+                raise BagError(f"{path}: cannot open ({err.strerror})") from None
+        fh.seek(chunk.offset)
+        data = fh.read(chunk.size)
+        if len(data) != chunk.size:
+            raise BagError(f"{path}: file shrank while reading")
+        if chunk.compression is not None:
+            data = _verify(path, chunk, data)
+        sel = selections[chunk.file_index]
+        out = []
+        try:
+            for seq, (channel_id, log_time, pub, payload) in enumerate(_iter_messages(data)):
+                target = sel.get(channel_id)
+                if target is not None and lo <= log_time < hi:
+                    out.append(
+                        (log_time, chunk.file_index, chunk.offset, seq, *target, payload, pub)
+                    )
+        except (ValueError, struct.error):
+            raise BagError(f"{path}: malformed records inside a chunk (corrupt)") from None
+        out.sort(key=lambda m: m[:4])
+        return out
+
+    def _merge(self, sources, selections, handles, lo, hi) -> Iterator[BagMessage]:
+        heap: list = []
+        i, n = 0, len(sources)
+        while i < n or heap:
+            if not heap:
+                batch = self._load(sources[i], selections, handles, lo, hi)
+                i += 1
+                if i == n or (batch and batch[-1][0] <= sources[i].start):
+                    # no overlap with what follows: emit directly
+                    for m in batch:
+                        yield BagMessage(m[4], m[5], m[6], m[0], m[7])
+                    continue
+                for m in batch:
+                    heapq.heappush(heap, m)
+                continue
+            while i < n and sources[i].start <= heap[0][0]:
+                for m in self._load(sources[i], selections, handles, lo, hi):
+                    heapq.heappush(heap, m)
+                i += 1
+            m = heapq.heappop(heap)
+            yield BagMessage(m[4], m[5], m[6], m[0], m[7])
+
+
+def _verify_all(reader: BagReader) -> None:
+    for info in reader.file_infos:
+        with open(info.path, "rb") as fh:
+            for chunk in info.chunks:
+                fh.seek(chunk.offset)
+                data = fh.read(chunk.size)
+                if len(data) != chunk.size:
+                    raise BagError(f"{info.path}: chunk extends past the end of the file")
+                if chunk.compression is not None:
+                    data = _verify(info.path, chunk, data)
+                try:
+                    for _ in _iter_messages(data):
+                        pass
+                except (ValueError, struct.error):
+                    raise BagError(f"{info.path}: malformed records inside a chunk") from None

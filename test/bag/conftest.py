@@ -1,0 +1,40 @@
+"""Helpers shared by the bag tests (pure Python; no rclpy)."""
+
+from __future__ import annotations
+
+import pytest
+
+from drill_sim_ros.bag import cdr, qos
+from drill_sim_ros.bag.writer import BagWriter
+
+FLOAT64 = "std_msgs/msg/Float64"
+JOINT_STATE = "sensor_msgs/msg/JointState"
+SCALARS = ("/bit_speed", "/top_drive_speed", "/string_torque")
+
+
+def write_sample(path, n=100, *, compression="zstd", step_ns=10_000_000, **kw):
+    """A bag with three Float64 topics and /joint_states, ``n`` rows at ``step_ns``."""
+    profile = [qos.publisher_profile(10)]
+    with BagWriter(path, compression=compression, **kw) as w:
+        for t in SCALARS:
+            w.add_topic(t, FLOAT64, profile)
+        w.add_topic("/joint_states", JOINT_STATE, profile)
+        for i in range(n):
+            stamp = i * step_ns
+            for k, t in enumerate(SCALARS):
+                w.write(t, cdr.encode_float64(i + k / 10), stamp, stamp + 1)
+            sec, nsec = cdr.split_ns(stamp)
+            w.write(
+                "/joint_states",
+                cdr.encode_joint_state(sec, nsec, "", ["top_drive", "bit"], [i, -i], [1.0, 2.0]),
+                stamp,
+                stamp + 1,
+            )
+    return w
+
+
+@pytest.fixture
+def sample_bag(tmp_path):
+    path = tmp_path / "sample"
+    write_sample(path)
+    return path
