@@ -43,7 +43,10 @@ The trajectory is split into segments in which the right-hand side is smooth:
 * stick segment: the bit's speed and angle are frozen (their derivatives are
   identically zero, ``w_N`` is exactly 0.0) and terminal events
   ``T_ext = +Ma`` / ``T_ext = -Ma`` end it;
-* for ``pi_speed`` the motor-torque saturation switches are further events.
+* for ``pi_speed`` the motor-torque saturation switches are further events,
+  and with ``anti_windup`` so are the switches of the integrator freeze
+  (conditional integration: the integral holds while the raw PI output is
+  beyond the limit and the speed error would push it further out).
 
 Each segment is integrated by ``scipy.integrate.solve_ivp`` (DOP853 by
 default) at tight tolerances, event times are found by the solver's root
@@ -76,6 +79,7 @@ class Event:
     kind is one of ``"break_loose"`` (stick -> slip), ``"stick"`` (slip ends and
     the bit sticks), ``"reversal"`` (slip ends and the bit slips the other way),
     ``"saturation"`` / ``"desaturation"`` (pi_speed motor-torque limit),
+    ``"freeze"`` / ``"unfreeze"`` (pi_speed anti-windup integrator hold),
     ``"peak"`` (local extremum of the bit speed inside a slip; ``value`` holds
     the bit speed). ``direction`` is the slip direction after the event (0 when
     stuck) and, for ``"peak"``, the slip direction it occurred in.
@@ -94,6 +98,7 @@ class _Segment:
     mode: str  # STICK or SLIP
     sign: int  # slip direction (0 when stuck)
     sat: int  # pi_speed saturation state: -1, 0, +1 (0 for other drives)
+    frozen: bool  # pi_speed anti-windup: integral held
     sol: object  # scipy OdeSolution
     y0: np.ndarray
     frozen_bit: tuple[float, float] | None = None  # (phi_N, 0.0) while stuck
@@ -195,7 +200,7 @@ class _Model:
     def __init__(
         self, inertia, stiffness, damping, ground_damping, *, static_torque,
         coulomb_torque, stribeck_speed, stribeck_exponent, drive_mode, speed_setpoint,
-        motor_torque, kp, ki, torque_limit,
+        motor_torque, kp, ki, torque_limit, anti_windup=False,
     ) -> None:
         self.J = np.asarray(inertia, dtype=float)
         self.k = np.asarray(stiffness, dtype=float)
@@ -222,6 +227,7 @@ class _Model:
         self.M = float(motor_torque)
         self.kp, self.ki, self.L = float(kp), float(ki), float(torque_limit)
         self.has_integral = drive_mode == "pi_speed"
+        self.anti_windup = bool(anti_windup)
 
     # -- state layout: y = [phi_0..phi_N, w_0..w_N, (integral of e)] ---------
     def split(self, y):
@@ -268,7 +274,7 @@ class _Model:
             acc[-1] = 0.0
         return acc
 
-    def rhs(self, mode, sign, sat):
+    def rhs(self, mode, sign, sat, frozen):
         n = self.n
 
         def f(t, y):
@@ -278,12 +284,12 @@ class _Model:
             if mode == STICK:
                 dy[n - 1] = 0.0
             if self.has_integral:
-                dy[2 * n] = self.w_sp - y[n]
+                dy[2 * n] = 0.0 if frozen else self.w_sp - y[n]
             return dy
 
         return f
 
-    def events(self, mode, sign, sat):
+    def events(self, mode, sign, sat, frozen):
         """(functions, kinds) of the events for one segment; extremum is non-terminal."""
         n = self.n
         funcs, kinds = [], []
@@ -311,6 +317,12 @@ class _Model:
                 add(lambda t, y: self.pi_raw(y) - self.L, "desat", True, -1)
             else:
                 add(lambda t, y: self.pi_raw(y) + self.L, "desat", True, 1)
+            if sat and self.anti_windup:
+                # frozen while sat * e > 0: the error drives the raw output further out
+                if frozen:
+                    add(lambda t, y: sat * (self.w_sp - y[n]), "unfreeze", True, -1)
+                else:
+                    add(lambda t, y: sat * (self.w_sp - y[n]), "freeze", True, 1)
         return funcs, kinds
 
     def evaluate(self, segments, times):
@@ -388,6 +400,7 @@ def simulate_reference(
     kp: float = 0.0,
     ki: float = 0.0,
     torque_limit: float = np.inf,
+    anti_windup: bool = False,
     initial_angle: Sequence[float] | None = None,
     initial_speed: Sequence[float] | None = None,
     initial_integral: float = 0.0,
@@ -407,7 +420,9 @@ def simulate_reference(
     Ma, ``coulomb_torque`` M0, ``stribeck_speed`` ws, ``stribeck_exponent``
     sigma. Drive: ``drive_mode`` in ``ideal_speed`` / ``torque`` /
     ``pi_speed`` with ``speed_setpoint`` (rad/s), ``motor_torque`` (N·m, torque
-    mode), ``kp``/``ki``/``torque_limit`` (pi_speed).
+    mode), ``kp``/``ki``/``torque_limit`` (pi_speed; ``anti_windup`` holds the
+    integral while the raw output is beyond the limit and the error pushes it
+    further out).
 
     The initial state defaults to rest (all angles and speeds 0). In
     ``ideal_speed`` the top-drive speed is the setpoint from t = 0 on whatever
@@ -424,7 +439,7 @@ def simulate_reference(
         coulomb_torque=coulomb_torque, stribeck_speed=stribeck_speed,
         stribeck_exponent=stribeck_exponent, drive_mode=drive_mode,
         speed_setpoint=speed_setpoint, motor_torque=motor_torque, kp=kp, ki=ki,
-        torque_limit=torque_limit,
+        torque_limit=torque_limit, anti_windup=anti_windup,
     )
     n = model.n
     phi0 = np.zeros(n) if initial_angle is None else np.asarray(initial_angle, float).copy()
@@ -451,25 +466,26 @@ def simulate_reference(
         else:
             mode, sign = SLIP, int(np.sign(te))
             events.append(Event(0.0, "break_loose", sign))
-    sat = 0
+    sat, frozen = 0, False
     if drive_mode == "pi_speed":
         raw = model.pi_raw(y)
         sat = 1 if raw > model.L else (-1 if raw < -model.L else 0)
+        frozen = model.anti_windup and sat * (model.w_sp - y[n]) > 0
 
     segments: list[_Segment] = []
     t = 0.0
     while t < t_end:
         if len(segments) >= max_segments:
             raise RuntimeError("too many segments (Zeno behaviour?)")
-        funcs, kinds = model.events(mode, sign, sat)
+        funcs, kinds = model.events(mode, sign, sat, frozen)
         sol = solve_ivp(
-            model.rhs(mode, sign, sat), (t, t_end), y, method=method, rtol=rtol,
+            model.rhs(mode, sign, sat, frozen), (t, t_end), y, method=method, rtol=rtol,
             atol=atol, dense_output=True, events=funcs,
         )
         if sol.status < 0:
             raise RuntimeError(f"solve_ivp failed: {sol.message}")
         t1 = float(sol.t[-1])
-        seg = _Segment(t, t1, mode, sign, sat, sol.sol, y.copy())
+        seg = _Segment(t, t1, mode, sign, sat, frozen, sol.sol, y.copy())
         segments.append(seg)
         for kind, tev, yev in zip(kinds, sol.t_events, sol.y_events, strict=True):
             if kind == "peak":
@@ -502,10 +518,14 @@ def simulate_reference(
             events.append(Event(t_ev, "break_loose", sign))
         elif kind in ("sat+", "sat-"):
             sat = 1 if kind == "sat+" else -1
+            frozen = model.anti_windup and sat * (model.w_sp - y[n]) > 0
             events.append(Event(t_ev, "saturation", sat))
         elif kind == "desat":
-            sat = 0
+            sat, frozen = 0, False
             events.append(Event(t_ev, "desaturation", 0))
+        elif kind in ("freeze", "unfreeze"):
+            frozen = kind == "freeze"
+            events.append(Event(t_ev, kind, sat))
         t = t_ev
     events.sort(key=lambda e: e.time)
 
