@@ -1,0 +1,62 @@
+"""The demo: offline run (always), bag read-back, and the live three-process run when the
+rig and recorder nodes are installed."""
+
+import json
+
+import numpy as np
+import pytest
+
+from drill_sim_ros import demo
+from drill_sim_ros.topics import COLUMN
+
+
+def _check_outputs(out, live):
+    summary = json.loads((out / "summary.json").read_text())
+    assert (out / demo.FIGURE).stat().st_size > 10_000
+    assert (out / "bag" / "metadata.yaml").exists()
+    before, after = summary["before_switch"], summary["after_switch"]
+    assert before["stick_slip_index"] > 1.0 and before["stick_fraction"] > 0.1
+    assert after["stick_slip_index"] < 0.05 and after["stick_fraction"] == 0.0
+    assert summary["run"]["mode"].startswith("live" if live else "offline")
+    return summary
+
+
+def test_offline_demo_writes_bag_figure_summary_and_table(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert demo.main(["--out", str(out), "--offline", "--constant", "30", "--ztorque",
+                      "60"]) == 0
+    _check_outputs(out, live=False)
+    text = capsys.readouterr().out
+    assert "stick-slip index (SSI)" in text and "peak bit speed" in text
+    assert "ztorque removed the stick-slip" in text
+
+
+def test_rows_from_bag_round_trip(tmp_path):
+    from drill_sim_ros.control import closed_loop
+    from drill_sim_ros.simulate import OutputBag
+
+    rows = closed_loop(20.0, {"mode": "constant"})[:, :-1]
+    bag = OutputBag(tmp_path / "bag")
+    bag.write_rows(rows)
+    bag.close()
+    back, cmd = demo.rows_from_bag(tmp_path / "bag")
+    assert back.shape == rows.shape and len(cmd) == 0
+    for name in ("time", "top_drive_angle", "bit_speed", "string_torque", "friction_torque",
+                 "stuck"):
+        np.testing.assert_allclose(back[:, COLUMN[name]], rows[:, COLUMN[name]], atol=1e-9)
+
+
+def test_bad_arguments_exit_2(tmp_path):
+    with pytest.raises(SystemExit) as exc:
+        demo.main(["--out", str(tmp_path), "--constant", "5"])
+    assert exc.value.code == 2
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(demo._live_ready() is not None, reason=f"live demo: {demo._live_ready()}")
+def test_live_demo_three_processes(tmp_path):
+    out = tmp_path / "live"
+    assert demo.main(["--out", str(out), "--constant", "40", "--ztorque", "60",
+                      "--real-time-factor", "6"]) == 0
+    summary = _check_outputs(out, live=True)
+    assert all(code == 0 for code in summary["run"]["exit_codes"].values())

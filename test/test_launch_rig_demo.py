@@ -1,0 +1,36 @@
+"""launch/rig_demo.launch.py: parses, and names the three executables and their parameters
+(the ``launch`` package is not on PyPI, so it is not run here)."""
+
+import ast
+from pathlib import Path
+
+LAUNCH = Path(__file__).resolve().parents[1] / "launch" / "rig_demo.launch.py"
+
+
+def _nodes(tree):
+    for call in ast.walk(tree):
+        if isinstance(call, ast.Call) and getattr(call.func, "id", None) == "Node":
+            yield {k.arg: k.value for k in call.keywords}
+
+
+def test_launch_file_compiles_and_defines_generate_launch_description():
+    source = LAUNCH.read_text()
+    compile(source, str(LAUNCH), "exec")
+    tree = ast.parse(source)
+    names = {f.name for f in tree.body if isinstance(f, ast.FunctionDef)}
+    assert "generate_launch_description" in names
+
+
+def test_launch_file_starts_rig_controller_recorder():
+    nodes = list(_nodes(ast.parse(LAUNCH.read_text())))
+    executables = {ast.literal_eval(n["executable"]) for n in nodes}
+    assert executables == {"rig", "controller", "recorder"}
+    assert {ast.literal_eval(n["package"]) for n in nodes} == {"drill_sim_ros"}
+    controller = next(n for n in nodes if ast.literal_eval(n["executable"]) == "controller")
+    assert "use_sim_time" in ast.unparse(controller["parameters"])
+
+
+def test_launch_executables_are_console_scripts():
+    setup = (LAUNCH.parents[1] / "setup.py").read_text()
+    for exe in ("rig", "controller", "recorder"):
+        assert f'"{exe} = drill_sim_ros.' in setup
