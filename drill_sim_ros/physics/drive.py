@@ -12,7 +12,10 @@ IDEAL_SPEED, PI_SPEED, TORQUE = range(3)
 
 @dataclass(frozen=True)
 class DriveParams:
-    """``pi_speed``: M = clip(kp (w_sp - w) + ki ∫(w_sp - w) dt, ±torque_limit), N·m."""
+    """``pi_speed``: M = clip(kp (w_sp - w) + ki ∫(w_sp - w) dt, ±torque_limit), N·m, with
+    conditional-integration anti-windup (the integral holds while the output is saturated
+    and the error would drive it further). Leaving saturation is not located inside a step
+    (unlike stick and slip), so the PI drive is first-order accurate around those instants."""
 
     mode: str
     kp: float  # N·m·s/rad
