@@ -47,6 +47,8 @@ WINDOW_S = 30.0
 RECORDED = ("/bit_speed", "/top_drive_speed", "/string_torque", "/friction_torque",
             "/bit_torque", "/motor_torque", "/joint_states", "/cmd_speed")
 FIGURE = "stick_slip_demo.png"
+RIG, CONTROLLER, RECORDER = ("drill_sim_ros.rig_node", "drill_sim_ros.controller_node",
+                             "drill_sim_ros.recorder_node")  # the three processes' modules
 
 
 def _config_path() -> Path:
@@ -125,6 +127,7 @@ def run_live(out: Path, constant_s: float, ztorque_s: float, rtf: float) -> dict
     from rclpy.parameter_client import AsyncParameterClient
     from rclpy.signals import SignalHandlerOptions
     from rosgraph_msgs.msg import Clock
+    from std_srvs.srv import SetBool, Trigger
 
     bag = out / "bag"
     log_dir = out / "logs"
@@ -148,18 +151,36 @@ def run_live(out: Path, constant_s: float, ztorque_s: float, rtf: float) -> dict
     info: dict[str, Any] = {"bag": str(bag)}
     wall0 = time.monotonic()
     try:
-        procs.start("recorder", "drill_sim_ros.recorder_node", [
+        procs.start("recorder", RECORDER, [
             "-p", f"output:={bag}", "-p", f"topics:=[{', '.join(RECORDED)}]"])
-        procs.start("controller", "drill_sim_ros.controller_node", [
+        procs.start("controller", CONTROLLER, [
             "-p", "use_sim_time:=true", "-p", "mode:=constant", "-p", "setpoint:=50.0"])
         client = AsyncParameterClient(node, "controller")
         _wait(lambda: client.services_are_ready()
               and node.count_subscribers("joint_states") >= 1
               and node.count_subscribers("top_drive_speed") >= 2, 60.0, spin, procs,
               "the controller and the recorder")
-        procs.start("rig", "drill_sim_ros.rig_node", [
+        procs.start("rig", RIG, [
             "-r", "__node:=rig", "--params-file", str(_config_path()),
             "-p", f"real_time_factor:={rtf}"])
+        # Discovery of a new process takes a moment, and the rig starts at once: pause it as
+        # soon as it is seen, give the recorder time to match, then restart it from t = 0.
+        pause = node.create_client(SetBool, "/rig/pause")
+        reset = node.create_client(Trigger, "/rig/reset")
+        _wait(lambda: sim["t"] >= 0.0 and pause.service_is_ready() and reset.service_is_ready(),
+              60.0, spin, procs, "the rig")
+        for client_, request in ((pause, SetBool.Request(data=True)), (None, None),
+                                 (reset, Trigger.Request()), (pause, SetBool.Request(data=False))):
+            if client_ is None:
+                t_end = time.monotonic() + 1.5
+                _wait(lambda t_end=t_end: time.monotonic() > t_end, 10.0, spin, procs, "")
+                continue
+            call = client_.call_async(request)
+            _wait(call.done, 30.0, spin, procs, "the rig's pause/reset service")
+            if not call.result().success:
+                raise RuntimeError(f"rig: {call.result().message}")
+            if client_ is reset:
+                sim["t"] = -1.0
         print(f"demo: rig, controller and recorder running; {constant_s:g} s of sim time in "
               f"'constant' mode at 50 rad/s (x{rtf:g} real time) ...", flush=True)
         _wait(lambda: sim["t"] >= constant_s, 60.0 + 3 * constant_s / rtf, spin, procs,
@@ -204,7 +225,14 @@ def rows_from_bag(path: Path) -> tuple[np.ndarray, np.ndarray]:
             scalars[topic].append((log_ns, cdr.decode_float64(data, strict=False)))
     if not joints:
         raise RuntimeError(f"{path}: no joint_states recorded")
-    joints.sort(key=lambda j: j[1])
+    # Keep the run after the last restart (the demo resets the rig once it is recorded).
+    start = 0
+    for i in range(1, len(joints)):
+        if joints[i][1] < joints[i - 1][1]:
+            start = i
+    first_log = joints[start][0]
+    joints = sorted(joints[start:], key=lambda j: j[1])
+    scalars = {k: [s for s in v if s[0] >= first_log] for k, v in scalars.items()}
     log = np.array([j[0] for j in joints], dtype=float)
     stamp = np.array([j[1] for j in joints], dtype=float) / NS
     order = np.argsort(log, kind="stable")
@@ -350,7 +378,7 @@ def table(before: dict, after: dict) -> str:
 
 def _live_ready() -> str | None:
     """Why the live demo cannot run (None if it can)."""
-    for module in ("rclpy", "drill_sim_ros.rig_node", "drill_sim_ros.recorder_node"):
+    for module in ("rclpy", RIG, CONTROLLER, RECORDER):
         try:
             if importlib.util.find_spec(module) is None:
                 return f"{module} is not available"
