@@ -1,0 +1,257 @@
+"""Recorder benchmark (a benchmark, not a test): prints one JSON object on stdout.
+
+    python bench/bench_recorder.py [--quick] [--rates 20000 30000 ...] [--memory-minutes 1 10]
+
+Run it inside the network namespace wrapper (``make bench`` does): ``tools/isolated``.
+
+1. Float64 throughput from another process, reliable QoS: for each rate, a publisher process
+   sends ``rate x seconds`` messages paced at that rate; the installed ``recorder`` records
+   them; zero loss means the bag holds every message. Reports, per compression (zstd, none),
+   messages/s achieved, loss, the recorder's CPU % (of one core) while recording, bytes per
+   message on disk, and the recorder's peak RSS.
+2. The rig at ``publish_rate_hz: 1000`` (every output topic at 1 kHz, real time): the
+   recorder's message counts per topic, gaps in the /joint_states stamps (lost messages),
+   CPU %, and peak RSS after each of ``--memory-minutes`` (default 1 and 10; --quick: 0.25).
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from pathlib import Path
+
+import psutil
+
+ROOT = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+sys.path.insert(0, str(ROOT))
+
+from drill_sim_ros.bag import cdr  # noqa: E402
+from drill_sim_ros.bag.reader import BagReader  # noqa: E402
+
+PUBLISHER = textwrap.dedent(
+    """
+    import sys, time
+    import rclpy
+    from rclpy.duration import Duration
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+    count, rate = int(sys.argv[1]), float(sys.argv[2])
+    rclpy.init()
+    node = rclpy.create_node("bench_publisher")
+    pub = node.create_publisher(
+        Float64, "/bench", QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    deadline = time.monotonic() + 60
+    while pub.get_subscription_count() == 0:
+        if time.monotonic() > deadline:
+            sys.exit("no subscriber")
+        time.sleep(0.01)
+    time.sleep(1.0)
+    msg = Float64()
+    t0 = time.monotonic()
+    for i in range(count):
+        msg.data = float(i)
+        pub.publish(msg)
+        if i % 50 == 0:
+            wait = t0 + i / rate - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+    elapsed = time.monotonic() - t0
+    pub.wait_for_all_acked(Duration(seconds=30))
+    print(f"{count / elapsed:.1f}", flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    """
+)
+
+
+def _start_recorder(out: Path, topics: list[str], compression: str, *extra: str):
+    cmd = [
+        str(BIN / "recorder"),
+        "--ros-args",
+        "--log-level",
+        "warn",
+        "-p",
+        f"output:={out}",
+        "-p",
+        f"compression:={compression}",
+        "-p",
+        "topics:=[" + ", ".join(topics) + "]",
+        *extra,
+    ]
+    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+def _stop(proc: subprocess.Popen, sig=signal.SIGINT, timeout=60.0) -> int:
+    if proc.poll() is None:
+        proc.send_signal(sig)
+    try:
+        return proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return proc.wait()
+
+
+def _peak_rss_mb(pid: int) -> float:
+    try:
+        with open(f"/proc/{pid}/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return float("nan")
+
+
+def _wait_subscribed(rec: psutil.Process, seconds: float = 3.0) -> None:
+    time.sleep(seconds)  # the recorder needs a discovery round before the publisher starts
+
+
+def bench_throughput(rate: int, seconds: float, compression: str, tmp: Path) -> dict:
+    out = tmp / f"tp_{compression}_{rate}"
+    count = int(rate * seconds)
+    rec = _start_recorder(out, ["/bench"], compression)
+    proc = psutil.Process(rec.pid)
+    try:
+        _wait_subscribed(proc, 1.0)
+        pub = subprocess.Popen(
+            [sys.executable, "-c", PUBLISHER, str(count), str(rate)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        cpu0, t0 = proc.cpu_times(), time.monotonic()
+        achieved_text, err = pub.communicate(timeout=seconds * 20 + 120)
+        cpu1, t1 = proc.cpu_times(), time.monotonic()
+        time.sleep(0.5)
+        rss = _peak_rss_mb(rec.pid)
+    finally:
+        code = _stop(rec)
+    if pub.returncode != 0:
+        return {"rate": rate, "error": (err.strip().splitlines() or ["publisher failed"])[-1]}
+    reader = BagReader(out)
+    got = reader.message_count
+    size = sum(f.stat().st_size for f in reader.files)
+    seen = {int(cdr.decode_float64(m.data)) for m in reader.messages()}
+    missing = sorted(set(range(count)) - seen)
+    busy = (cpu1.user + cpu1.system) - (cpu0.user + cpu0.system)
+    return {
+        "target_rate": rate,
+        "published_rate": round(float(achieved_text.strip() or 0)),
+        "published": count,
+        "recorded": got,
+        "lost": count - got,
+        "zero_loss": got == count,
+        "first_missing": missing[:5],
+        "recorder_cpu_percent": round(100 * busy / max(t1 - t0, 1e-9), 1),
+        "bytes_per_message": round(size / max(got, 1), 2),
+        "recorder_peak_rss_mb": round(rss, 1),
+        "recorder_exit": code,
+    }
+
+
+RIG_PARAMS = """\
+rig:
+  ros__parameters:
+    publish_rate_hz: 1000.0
+    publish_clock: true
+"""
+
+
+def bench_rig(minutes: list[float], tmp: Path) -> dict:
+    params = tmp / "rig_1khz.yaml"
+    params.write_text(RIG_PARAMS)
+    rig = subprocess.Popen(
+        [str(BIN / "rig"), "--ros-args", "--log-level", "warn", "--params-file", str(params)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    out = tmp / "rig_bag"
+    time.sleep(3.0)  # the rig compiles/loads its physics before publishing
+    rec = _start_recorder(out, [], "zstd")
+    proc = psutil.Process(rec.pid)
+    samples = []
+    try:
+        t_start = time.monotonic()
+        cpu0 = proc.cpu_times()
+        for mark in sorted(minutes):
+            while time.monotonic() - t_start < mark * 60:
+                if rig.poll() is not None or rec.poll() is not None:
+                    raise RuntimeError("rig or recorder exited early")
+                time.sleep(0.5)
+            cpu = proc.cpu_times()
+            samples.append(
+                {
+                    "after_minutes": mark,
+                    "recorder_peak_rss_mb": round(_peak_rss_mb(rec.pid), 1),
+                    "recorder_rss_mb": round(proc.memory_info().rss / 2**20, 1),
+                    "recorder_cpu_percent": round(
+                        100
+                        * ((cpu.user + cpu.system) - (cpu0.user + cpu0.system))
+                        / (time.monotonic() - t_start),
+                        1,
+                    ),
+                }
+            )
+    finally:
+        code = _stop(rec)
+        _stop(rig)
+    reader = BagReader(out)
+    counts = {name: t.message_count for name, t in reader.topics.items()}
+    stamps = [cdr.decode_joint_state(m.data).stamp_ns for m in reader.messages(["/joint_states"])]
+    steps = [b - a for a, b in itertools.pairwise(stamps)]
+    gaps = sum(1 for s in steps if s != 1_000_000)
+    return {
+        "publish_rate_hz": 1000,
+        "recorded_per_topic": counts,
+        "messages_per_second": round(reader.message_count / (max(minutes) * 60), 1),
+        "joint_states_stamp_gaps": gaps,
+        "joint_states_received": len(stamps),
+        "samples": samples,
+        "recorder_exit": code,
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--rates", type=int, nargs="*", default=None)
+    parser.add_argument("--seconds", type=float, default=None)
+    parser.add_argument("--memory-minutes", type=float, nargs="*", default=None)
+    parser.add_argument("--skip-rig", action="store_true")
+    args = parser.parse_args()
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    rates = args.rates or ([20000] if args.quick else [20000, 30000, 40000])
+    seconds = args.seconds or (3.0 if args.quick else 10.0)
+    minutes = args.memory_minutes or ([0.25] if args.quick else [1.0, 10.0])
+    result: dict = {"throughput": {}, "rig_1khz": None}
+    with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmp_name:
+        tmp = Path(tmp_name)
+        for compression in ("zstd", "none"):
+            runs = []
+            for rate in rates:
+                print(f"bench_recorder: {compression} {rate}/s", file=sys.stderr, flush=True)
+                runs.append(bench_throughput(rate, seconds, compression, tmp))
+            ok = [r["published_rate"] for r in runs if r.get("zero_loss")]
+            result["throughput"][compression] = {
+                "max_zero_loss_rate": max(ok) if ok else 0,
+                "runs": runs,
+            }
+        if not args.skip_rig:
+            print(f"bench_recorder: rig at 1 kHz for {max(minutes)} min", file=sys.stderr)
+            result["rig_1khz"] = bench_rig(minutes, tmp)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,495 @@
+"""The ``recorder`` node: record ROS topics into a rosbag2 bag (MCAP storage), like
+``ros2 bag record``.
+
+Parameters (all read once at start):
+
+- ``output`` (string): bag directory to create; refused if it exists. Default
+  ``rosbag2_YYYY_MM_DD-HH_MM_SS`` in the working directory.
+- ``topics`` (string array): topics to record; empty (default) records every topic it
+  discovers, including ones that appear later (hidden topics, a path element starting with
+  ``_``, only when listed). Relative names resolve against the node's namespace.
+- ``compression`` (string): ``zstd`` (default) or ``none`` chunk compression.
+- ``max_bag_duration`` (double, seconds; 0 = no split) and ``max_bag_size`` (integer, bytes;
+  0 = no split): split into ``<name>_1.mcap``, ``<name>_2.mcap``, ...
+
+Messages are recorded as the serialized bytes received (raw subscriptions, no
+deserialization). ``log_time`` is the receive time (the node clock's time, i.e. sim time, when
+``use_sim_time`` is true), ``publish_time`` the publisher's source timestamp. The subscription
+QoS is adapted to the publishers as rosbag2 does (reliable only if every publisher is reliable,
+transient local only if every publisher is), and re-adapted when publishers come and go. The
+open chunk goes to disk at least every second; SIGINT/SIGTERM close the bag (summary and
+metadata.yaml). All the bag work is in :mod:`drill_sim_ros.bag`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import signal
+import sys
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    LivelinessPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
+
+from .bag import BagError
+from .bag import qos as bag_qos
+from .bag.writer import BagWriter, default_bag_name
+
+__all__ = [
+    "RecorderNode",
+    "RecorderParameterError",
+    "import_message_type",
+    "main",
+    "profile_from_qos",
+    "qos_from_profile",
+    "topic_list",
+]
+
+DISCOVERY_PERIOD_S = 0.1
+FLUSH_CHECK_PERIOD_S = 0.25
+FLUSH_INTERVAL_S = 0.5
+#: reader history of each subscription: absorbs bursts while the node compresses a chunk
+SUBSCRIPTION_DEPTH = 10000
+#: messages taken per callback before giving other topics and timers a turn
+DRAIN_LIMIT = 2000
+NS_PER_S = 1_000_000_000
+
+
+class RecorderParameterError(ValueError):
+    """A parameter has a wrong type or value (one-line message naming it)."""
+
+
+# ---------------------------------------------------------------------------- QoS glue
+
+
+def profile_from_qos(profile: QoSProfile) -> dict[str, Any]:
+    """rclpy QoSProfile (e.g. a discovered publisher's) -> rosbag2 v9 profile dict."""
+
+    def ns(duration: Duration) -> int:
+        return int(duration.nanoseconds)
+
+    return bag_qos.make_profile(
+        history=int(profile.history),
+        depth=int(profile.depth),
+        reliability=int(profile.reliability),
+        durability=int(profile.durability),
+        deadline=ns(profile.deadline),
+        lifespan=ns(profile.lifespan),
+        liveliness=int(profile.liveliness),
+        liveliness_lease_duration=ns(profile.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions),
+    )
+
+
+_HISTORY = {
+    "system_default": HistoryPolicy.SYSTEM_DEFAULT,
+    "keep_last": HistoryPolicy.KEEP_LAST,
+    "keep_all": HistoryPolicy.KEEP_ALL,
+}
+_RELIABILITY = {
+    "system_default": ReliabilityPolicy.SYSTEM_DEFAULT,
+    "reliable": ReliabilityPolicy.RELIABLE,
+    "best_effort": ReliabilityPolicy.BEST_EFFORT,
+    "best_available": getattr(ReliabilityPolicy, "BEST_AVAILABLE", ReliabilityPolicy.RELIABLE),
+}
+_DURABILITY = {
+    "system_default": DurabilityPolicy.SYSTEM_DEFAULT,
+    "transient_local": DurabilityPolicy.TRANSIENT_LOCAL,
+    "volatile": DurabilityPolicy.VOLATILE,
+    "best_available": getattr(DurabilityPolicy, "BEST_AVAILABLE", DurabilityPolicy.VOLATILE),
+}
+_LIVELINESS = {
+    "system_default": LivelinessPolicy.SYSTEM_DEFAULT,
+    "automatic": LivelinessPolicy.AUTOMATIC,
+    "manual_by_topic": LivelinessPolicy.MANUAL_BY_TOPIC,
+    "best_available": getattr(LivelinessPolicy, "BEST_AVAILABLE", LivelinessPolicy.AUTOMATIC),
+}
+_INT64_MAX = 2**63 - 1
+
+
+def _duration(value: dict[str, int]) -> Duration:
+    ns = bag_qos.duration_ns(value)
+    if ns >= _INT64_MAX:
+        return Duration(nanoseconds=_INT64_MAX)  # rmw's "infinite"
+    return Duration(nanoseconds=ns)
+
+
+def qos_from_profile(profile: dict[str, Any], *, depth: int | None = None) -> QoSProfile:
+    """rosbag2 v9 profile dict -> rclpy QoSProfile ("unknown" policies -> system default)."""
+    p = bag_qos.normalize_profile(profile)
+    history = _HISTORY.get(p["history"], HistoryPolicy.KEEP_LAST)
+    return QoSProfile(
+        history=history,
+        depth=depth if depth is not None else max(1, p["depth"]),
+        reliability=_RELIABILITY.get(p["reliability"], ReliabilityPolicy.SYSTEM_DEFAULT),
+        durability=_DURABILITY.get(p["durability"], DurabilityPolicy.SYSTEM_DEFAULT),
+        deadline=_duration(p["deadline"]),
+        lifespan=_duration(p["lifespan"]),
+        liveliness=_LIVELINESS.get(p["liveliness"], LivelinessPolicy.SYSTEM_DEFAULT),
+        liveliness_lease_duration=_duration(p["liveliness_lease_duration"]),
+        avoid_ros_namespace_conventions=p["avoid_ros_namespace_conventions"],
+    )
+
+
+def import_message_type(type_name: str) -> type:
+    """``pkg/msg/Type`` -> the generated Python class (ImportError with one line if absent)."""
+    parts = type_name.split("/")
+    if len(parts) != 3 or parts[1] != "msg" or not all(parts):
+        raise ImportError(f"not a message type name: {type_name!r}")
+    pkg, _, name = parts
+    try:
+        module = importlib.import_module(f"{pkg}.msg")
+        return getattr(module, name)
+    except (ImportError, AttributeError):
+        raise ImportError(f"message type {type_name} is not installed (no Python module)") from None
+
+
+# ---------------------------------------------------------------------------- the node
+
+
+class _Recorded:
+    """One recorded topic: its subscription and the publisher profiles seen so far."""
+
+    __slots__ = ("msg_type", "offers", "publishers", "request", "subscription", "type_name")
+
+    def __init__(self, type_name: str, msg_type: type) -> None:
+        self.type_name = type_name
+        self.msg_type = msg_type
+        self.offers: list[dict[str, Any]] = []
+        self.publishers = -1
+        self.request: dict[str, Any] | None = None
+        self.subscription = None
+
+
+def topic_list(value: Any, name: str) -> list[str]:
+    """A string-array parameter that may also be given as one string (or left empty)."""
+    if value is None or value == "":
+        return []
+    if isinstance(value, str):
+        return [value]
+    if isinstance(value, (list, tuple)) or hasattr(value, "tolist"):
+        items = list(value)
+        if all(isinstance(v, str) for v in items):
+            return items
+        if not items:
+            return []
+    raise RecorderParameterError(f"parameter {name}: want a list of topic names, got {value!r}")
+
+
+def _descriptor(kind: int, text: str, *, dynamic: bool = False) -> ParameterDescriptor:
+    return ParameterDescriptor(
+        type=ParameterType.PARAMETER_NOT_SET if dynamic else kind,
+        description=text,
+        read_only=True,
+        dynamic_typing=dynamic,
+    )
+
+
+class RecorderNode(Node):
+    """Records topics into a bag; see the module docstring for the parameters."""
+
+    def __init__(
+        self,
+        *,
+        context: rclpy.context.Context | None = None,
+        namespace: str | None = None,
+        cli_args: list[str] | None = None,
+        parameter_overrides: list[Parameter] | None = None,
+        use_global_arguments: bool = True,
+        node_name: str = "recorder",
+    ) -> None:
+        super().__init__(
+            node_name,
+            context=context,
+            namespace=namespace,
+            cli_args=cli_args,
+            parameter_overrides=parameter_overrides,
+            use_global_arguments=use_global_arguments,
+        )
+        self.writer: BagWriter | None = None
+        try:
+            self._setup()
+        except BaseException:
+            super().destroy_node()
+            raise
+
+    # ------------------------------------------------------------------ set-up
+    def _setup(self) -> None:
+        text, texts = ParameterType.PARAMETER_STRING, ParameterType.PARAMETER_STRING_ARRAY
+        self.declare_parameter("output", "", _descriptor(text, "bag directory to create"))
+        # dynamic typing: rclpy types an empty default list as a byte array
+        self.declare_parameter(
+            "topics", [], _descriptor(texts, "topics to record; [] = all", dynamic=True)
+        )
+        self.declare_parameter("compression", "zstd", _descriptor(text, "zstd or none"))
+        self.declare_parameter(
+            "max_bag_duration", 0.0, _descriptor(0, "split after s (0: never)", dynamic=True)
+        )
+        self.declare_parameter(
+            "max_bag_size", 0, _descriptor(0, "split after bytes (0: never)", dynamic=True)
+        )
+        output = str(self._param("output", str))
+        topics = topic_list(self.get_parameter("topics").value, "topics")
+        compression = str(self._param("compression", str)).strip().lower()
+        duration_s = self._number("max_bag_duration")
+        size = self._number("max_bag_size")
+        if compression not in ("zstd", "none"):
+            raise RecorderParameterError(
+                f"parameter compression: {compression!r} is not 'zstd' or 'none'"
+            )
+        if size != int(size):
+            raise RecorderParameterError("parameter max_bag_size: want a whole number of bytes")
+        self.use_sim_time = bool(self.get_parameter("use_sim_time").value)
+        self.wanted: set[str] | None = None
+        if topics:
+            try:
+                self.wanted = {self.resolve_topic_name(t) for t in topics}
+            except Exception as exc:
+                raise RecorderParameterError(f"parameter topics: {exc}") from None
+        self.output = output or default_bag_name()
+        self.writer = BagWriter(
+            self.output,
+            compression=compression,
+            max_bag_duration_ns=round(duration_s * NS_PER_S),
+            max_bag_size=int(size),
+            flush_interval_s=FLUSH_INTERVAL_S,
+        )
+        self.recorded: dict[str, _Recorded] = {}
+        self.messages = 0
+        self._warned: set[str] = set()
+        self._own_name = self.get_fully_qualified_name()
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S, self._discover, clock=steady)
+        self._flush_timer = self.create_timer(FLUSH_CHECK_PERIOD_S, self._flush, clock=steady)
+        what = "all topics" if self.wanted is None else ", ".join(sorted(self.wanted))
+        self.get_logger().info(f"recording {what} to {self.output} ({compression})")
+        self._discover()
+
+    def _param(self, name: str, kind: type) -> Any:
+        value = self.get_parameter(name).value
+        if kind is list and value is None:
+            return []
+        if not isinstance(value, kind):
+            raise RecorderParameterError(f"parameter {name}: want {kind.__name__}, got {value!r}")
+        return value
+
+    def _number(self, name: str) -> float:
+        value = self.get_parameter(name).value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise RecorderParameterError(f"parameter {name}: want a number, got {value!r}")
+        if not value >= 0 or value == float("inf"):
+            raise RecorderParameterError(f"parameter {name}: want a finite value >= 0")
+        return value
+
+    # ------------------------------------------------------------------ discovery
+    def _warn_once(self, key: str, text: str) -> None:
+        if key not in self._warned:
+            self._warned.add(key)
+            self.get_logger().warning(text)
+
+    def _discover(self) -> None:
+        if self.writer is None or self.writer.closed:
+            return
+        try:
+            names_and_types = self.get_topic_names_and_types()
+        except Exception:  # the context is shutting down
+            return
+        for name, types in names_and_types:
+            if self.wanted is not None:
+                if name not in self.wanted:
+                    continue
+            elif any(part.startswith("_") for part in name.split("/")):
+                continue  # hidden topic
+            if len(types) != 1:
+                self._warn_once(
+                    f"types:{name}", f"not recording {name}: it has several types {types}"
+                )
+                continue
+            entry = self.recorded.get(name)
+            if entry is None:
+                try:
+                    msg_type = import_message_type(types[0])
+                except ImportError as exc:
+                    self._warn_once(f"import:{name}", f"not recording {name}: {exc}")
+                    continue
+                entry = _Recorded(types[0], msg_type)
+            elif entry.type_name != types[0]:
+                continue
+            self._update(name, entry)
+
+    def _update(self, name: str, entry: _Recorded) -> None:
+        """Subscribe (or re-subscribe with adapted QoS) when the publishers changed."""
+        count = self.count_publishers(name)
+        if count == entry.publishers:
+            return
+        entry.publishers = count
+        infos = [
+            i for i in self.get_publishers_info_by_topic(name) if i.topic_type == entry.type_name
+        ]
+        if not infos:
+            return  # nobody publishes (yet): nothing to adapt to or to record
+        offers = [profile_from_qos(i.qos_profile) for i in infos]
+        new = [o for o in offers if o not in entry.offers]
+        if new:
+            entry.offers.extend(new)
+        request = bag_qos.adapt_request_to_offers(offers)
+        if name not in self.recorded:
+            try:
+                self.writer.add_topic(name, entry.type_name, offers)
+            except BagError as exc:
+                self._warn_once(f"bag:{name}", f"not recording {name}: {exc}")
+                return
+            self.recorded[name] = entry
+        elif new:
+            self.writer.add_topic(name, entry.type_name, new)
+        if entry.request is not None and _same_matching(entry.request, request):
+            return
+        if entry.subscription is not None:
+            self.destroy_subscription(entry.subscription)
+            self.get_logger().info(
+                f"re-subscribing {name}: {request['reliability']}, {request['durability']}"
+            )
+        entry.request = request
+        entry.subscription = self._subscribe(name, entry)
+        if len(offers) > 1 and len({(o["reliability"], o["durability"]) for o in offers}) > 1:
+            self._warn_once(
+                f"mixed:{name}",
+                f"publishers of {name} offer different QoS; subscribing "
+                f"{request['reliability']}/{request['durability']} to reach all of them",
+            )
+
+    def _subscribe(self, name: str, entry: _Recorded):
+        qos = qos_from_profile(entry.request, depth=SUBSCRIPTION_DEPTH)
+        write = self.writer.write
+        now = self.get_clock().now
+        use_sim_time = self.use_sim_time
+        holder: list = []
+
+        def record(data: bytes, info: dict[str, Any]) -> None:
+            self._record_one(name, data, info, write, now, use_sim_time)
+            if not holder:
+                return
+            handle = holder[0].handle
+            taken = 1
+            with handle:
+                while taken < DRAIN_LIMIT:
+                    got = handle.take_message(entry.msg_type, True)
+                    if got is None:
+                        break
+                    self._record_one(name, got[0], got[1], write, now, use_sim_time)
+                    taken += 1
+
+        sub = self.create_subscription(entry.msg_type, name, record, qos, raw=True)
+        holder.append(sub)
+        self.get_logger().info(f"recording {name} [{entry.type_name}]")
+        return sub
+
+    def _record_one(self, name, data, info, write, now, use_sim_time) -> None:
+        if use_sim_time:
+            log_time = now().nanoseconds
+        else:
+            log_time = info.get("received_timestamp") or now().nanoseconds
+        publish_time = info.get("source_timestamp") or log_time
+        write(name, data, log_time, publish_time)
+        self.messages += 1
+
+    def _flush(self) -> None:
+        if self.writer is not None and not self.writer.closed:
+            self.writer.flush_if_due()
+
+    # ------------------------------------------------------------------ shutdown
+    def close_bag(self) -> None:
+        """Stop recording and finish the bag (summary, metadata.yaml). Idempotent."""
+        writer, self.writer = self.writer, None
+        if writer is None or writer.closed:
+            return
+        for entry in self.recorded.values():
+            if entry.subscription is not None:
+                with contextlib.suppress(Exception):
+                    self.destroy_subscription(entry.subscription)
+                entry.subscription = None
+        writer.close()
+        meta = writer.metadata()
+        text = (
+            f"bag {writer.path}: {meta['message_count']} messages on "
+            f"{len(meta['topics_with_message_count'])} topics, "
+            f"{len(meta['relative_file_paths'])} file(s)"
+        )
+        if self.context.ok():
+            self.get_logger().info(text)
+        else:  # after SIGINT/SIGTERM: /rosout is gone, the console is not
+            print(f"[recorder] {text}", file=sys.stderr)
+
+    def destroy_node(self) -> None:
+        self.close_bag()
+        super().destroy_node()
+
+
+def _same_matching(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    return a["reliability"] == b["reliability"] and a["durability"] == b["durability"]
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point ``recorder``: 0 after SIGINT/SIGTERM, 2 on bad parameters or an
+    existing output, 1 if the bag cannot be written."""
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:
+        print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    try:
+        node = RecorderNode()
+    except (RecorderParameterError, BagError) as exc:
+        print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        rclpy.try_shutdown()
+        return 0
+    except Exception as exc:  # e.g. rclpy rejecting a parameter override's type
+        print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    code = 0
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except BagError as exc:
+        print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
+        code = 1
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut the
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # bag's summary short
+        try:
+            node.close_bag()
+        except (BagError, OSError) as exc:
+            print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
+            code = 1
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
