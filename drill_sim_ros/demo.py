@@ -157,8 +157,8 @@ def run_live(out: Path, constant_s: float, ztorque_s: float, rtf: float) -> dict
             "-p", "use_sim_time:=true", "-p", "mode:=constant", "-p", "setpoint:=50.0"])
         client = AsyncParameterClient(node, "controller")
         _wait(lambda: client.services_are_ready()
-              and node.count_subscribers("joint_states") >= 1
-              and node.count_subscribers("top_drive_speed") >= 2, 60.0, spin, procs,
+              and node.count_subscribers("top_drive_speed") >= 1
+              and "recorder" in node.get_node_names(), 60.0, spin, procs,
               "the controller and the recorder")
         procs.start("rig", RIG, [
             "-r", "__node:=rig", "--params-file", str(_config_path()),
@@ -171,8 +171,11 @@ def run_live(out: Path, constant_s: float, ztorque_s: float, rtf: float) -> dict
               60.0, spin, procs, "the rig")
         for client_, request in ((pause, SetBool.Request(data=True)), (None, None),
                                  (reset, Trigger.Request()), (pause, SetBool.Request(data=False))):
-            if client_ is None:
-                t_end = time.monotonic() + 1.5
+            if client_ is None:  # the recorder subscribes once it sees the rig's publishers
+                _wait(lambda: node.count_subscribers("joint_states") >= 1
+                      and node.count_subscribers("top_drive_speed") >= 2, 60.0, spin, procs,
+                      "the recorder to subscribe")
+                t_end = time.monotonic() + 1.0
                 _wait(lambda t_end=t_end: time.monotonic() > t_end, 10.0, spin, procs, "")
                 continue
             call = client_.call_async(request)
