@@ -16,6 +16,7 @@ with it, so commands, parameter changes, pause and reset all take effect between
 from __future__ import annotations
 
 import math
+import os
 import signal
 import sys
 import threading
@@ -62,6 +63,8 @@ COMMAND_TOPICS = ("cmd_speed", "cmd_torque", "cmd_wob")
 JOINTS = ("top_drive", "bit")
 SSI_WINDOW_S = 10.0
 DIAGNOSTICS_PERIOD_S = 1.0
+#: SCHED_FIFO priority tried for the pacing thread in real-time mode (0 disables).
+RT_PRIORITY = int(os.environ.get("DRILL_SIM_RT_PRIORITY", "10") or 0)
 
 OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                         reliability=ReliabilityPolicy.RELIABLE,
@@ -157,6 +160,9 @@ class RigNode(Node):
         self._cond = threading.Condition(self._lock)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._rt_sched: bool | None = None
+        self._rt_warned = False
+        self.rt_priority = 0  # SCHED_FIFO priority of the pacing thread, 0 = normal
         self._cfg = cfg  # what the model runs
         self._pending = cfg  # every parameter as set (structural ones wait for ~/reset)
         self._staged: tuple[RigConfig, RigConfig, dict[str, Any]] | None = None
@@ -277,6 +283,25 @@ class RigNode(Node):
         self._publish_row(self._last_row)
 
     # ------------------------------------------------------------------ pacing thread
+    def _set_thread_priority(self, real_time: bool) -> None:
+        """Real-time ticks: SCHED_FIFO at RT_PRIORITY when the OS allows it (the thread sleeps
+        between ticks); as fast as possible: back to the normal scheduler."""
+        if real_time == self._rt_sched or not hasattr(os, "sched_setscheduler"):
+            return
+        self._rt_sched = real_time
+        try:
+            if real_time and RT_PRIORITY > 0:
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(RT_PRIORITY))
+                self.rt_priority = RT_PRIORITY
+            elif self.rt_priority:
+                os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+                self.rt_priority = 0
+        except (OSError, ValueError) as exc:
+            if not self._rt_warned:
+                self._rt_warned = True
+                self.get_logger().info(f"pacing thread keeps the normal scheduler "
+                                       f"(SCHED_FIFO {RT_PRIORITY}: {exc.strerror or exc})")
+
     def _run_loop(self) -> None:
         try:
             while not self._stop.is_set():
@@ -284,7 +309,9 @@ class RigNode(Node):
                     if self.paused:
                         self._cond.wait(0.1)
                         continue
-                    if self._cfg.values["real_time_factor"] == 0.0:
+                    fast = self._cfg.values["real_time_factor"] == 0.0
+                    self._set_thread_priority(not fast)
+                    if fast:
                         self._fast_chunk()
                     else:
                         wait = self._real_time_tick()
@@ -456,6 +483,7 @@ class RigNode(Node):
                 "real_time_factor": v["real_time_factor"],
                 "publish_rate_hz": self.effective_publish_rate,
                 "published": self.published,
+                "pacing_thread_rt_priority": self.rt_priority,
                 **timing,
                 "stuck": self._last_row[_F["stuck"]] > 0.5,
                 "bit_speed_rad_s": self._last_row[_F["bit_speed"]],
@@ -506,6 +534,7 @@ class RigNode(Node):
                              "skipped_publications_total", "worst_lateness_s",
                              "worst_lateness_total_s", "tick_jitter_p99_s",
                              "worst_tick_work_s", "publish_rate_hz", "published",
+                             "pacing_thread_rt_priority",
                              "lockstep_periods")),
                     (slip, ("stuck", "bit_speed_rad_s", "stick_slip_index", "stick_fraction",
                            "ssi_window_s")),

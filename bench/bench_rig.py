@@ -1,0 +1,326 @@
+"""The live ``rig`` node's timing, CPU, memory and throughput (issue 3, Speed). One JSON object.
+
+    python bench/bench_rig.py [--quick] [--realtime-seconds S] [--memory-seconds S]
+                              [--fast-seconds S] [--lockstep-seconds S]
+
+Run it inside ``tools/isolated`` (``make bench`` does). The rig runs as its own process
+(``.venv/bin/rig``); this process is the observer or the controller, i.e. "another process".
+
+- ``real_time``: rate_hz 1000, publish_rate_hz 1000 for ``--memory-seconds`` (default 600 s),
+  with the timing figures over the first ``--realtime-seconds`` (default 60 s) and over the
+  whole run. Sim-vs-wall error is given two ways: inside the rig (``worst_lateness``: how far
+  a tick's sim time lagged the steady clock when it published, from the rig's diagnostics)
+  and from this process (receive time of each /clock against its sim time, constant offset
+  removed, so DDS latency is included). Tick jitter p99 is the rig's own measure (|tick
+  interval - 1 ms|, p99 per 1-s diagnostics window; the worst and the median window are
+  reported); the receive-side jitter is shown too. CPU is the rig process's user+system time
+  over wall time, % of one core. RSS is sampled every 10 s.
+- ``as_fast_as_possible``: real_time_factor 0 with 100 Hz output, with and without a /clock
+  follower subscribed: x real time from the rig's sim time over wall time.
+- ``lockstep``: lockstep rig (1 kHz steps, 100 Hz publish: 10 steps per control step); this
+  process is a Python controller that answers each joint_states with a cmd_speed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import os
+import platform
+import signal
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
+QOS = QoSProfile(depth=1000)
+
+
+def rig_command() -> list[str]:
+    exe = Path(sys.executable).parent / "rig"
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "drill_sim_ros.rig_node"]
+
+
+class Rig:
+    """The rig as a separate process."""
+
+    def __init__(self, *params: str) -> None:
+        args = [*rig_command(), "--ros-args"]
+        for p in params:
+            args += ["-p", p]
+        self.proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                     text=True)
+        self.ps = psutil.Process(self.proc.pid)
+
+    def cpu_seconds(self) -> float:
+        t = self.ps.cpu_times()
+        return t.user + t.system
+
+    def rss_mb(self) -> float:
+        return self.ps.memory_info().rss / 2**20
+
+    def stop(self) -> str:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+        try:
+            _, err = self.proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            _, err = self.proc.communicate()
+        if self.proc.returncode != 0:
+            raise RuntimeError(f"rig exited {self.proc.returncode}: {err.strip()[-500:]}")
+        return err
+
+
+class Observer:
+    """rclpy side: a node in a fresh context with an executor."""
+
+    def __init__(self) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node("bench_observer", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.diags: list[tuple[float, dict[str, str]]] = []
+        self.node.create_subscription(DiagnosticArray, "diagnostics", self._on_diag, QOS)
+
+    def _on_diag(self, msg: DiagnosticArray) -> None:
+        values = {kv.key: kv.value for s in msg.status for kv in s.values}
+        self.diags.append((time.monotonic(), values))
+
+    def spin_until(self, condition, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.05)
+            if condition():
+                return True
+        return False
+
+    def spin_for(self, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def _pct(values: list[float], q: float) -> float:
+    if not values:
+        return float("nan")
+    ordered = sorted(values)
+    return ordered[max(0, min(len(ordered) - 1, round(q / 100 * len(ordered)) - 1))]
+
+
+def _ms(x: float) -> float:
+    return round(x * 1e3, 4)
+
+
+def bench_real_time(rt_seconds: float, mem_seconds: float) -> dict:
+    obs = Observer()
+    samples: list[tuple[float, int]] = []  # (receive monotonic, sim ns)
+    obs.node.create_subscription(
+        Clock, "/clock",
+        lambda m: samples.append((time.monotonic(), m.clock.sec * 10**9 + m.clock.nanosec)),
+        QOS)
+    rig = Rig("rate_hz:=1000.0", "publish_rate_hz:=1000.0")
+    try:
+        if not obs.spin_until(lambda: len(samples) > 100 and obs.diags, 120.0):
+            raise RuntimeError("rig did not start")
+        obs.spin_for(2.0)  # warm-up: discovery, first windows
+        samples.clear()
+        obs.diags.clear()
+        t0, cpu0 = time.monotonic(), rig.cpu_seconds()
+        rss = [(0.0, rig.rss_mb())]
+        marks = {}
+        total = max(rt_seconds, mem_seconds)
+        next_rss = 10.0
+        while True:
+            elapsed = time.monotonic() - t0
+            if elapsed >= total:
+                break
+            if rt_seconds not in marks and elapsed >= rt_seconds:
+                marks[rt_seconds] = (len(samples), len(obs.diags), time.monotonic(),
+                                     rig.cpu_seconds())
+            if elapsed >= next_rss:
+                rss.append((elapsed, rig.rss_mb()))
+                next_rss += 10.0
+            obs.executor.spin_once(timeout_sec=0.05)
+        t1, cpu1 = time.monotonic(), rig.cpu_seconds()
+        rss.append((t1 - t0, rig.rss_mb()))
+        marks.setdefault(rt_seconds, (len(samples), len(obs.diags), t1, cpu1))
+    finally:
+        rig.stop()
+        obs.close()
+
+    def timing(n_samples: int, n_diags: int, t_end: float, cpu_end: float) -> dict:
+        s = samples[:n_samples]
+        d = [v for _, v in obs.diags[:n_diags]]
+        recv0, sim0 = s[0]
+        err = [(r - recv0) - (ns - sim0) * 1e-9 for r, ns in s]
+        base = min(err)
+        lag = [e - base for e in err]  # receive delay beyond the least-delayed message
+        first = statistics.median(lag[: min(len(lag), 5000)])
+        last = statistics.median(lag[-min(len(lag), 5000):])
+        intervals = [b[0] - a[0] for a, b in itertools.pairwise(s)]
+        jit_windows = [float(v["tick_jitter_p99_s"]) for v in d
+                       if v.get("tick_jitter_p99_s", "nan") != "nan"]
+        wall = t_end - t0
+        sim = (s[-1][1] - sim0) * 1e-9
+        return {
+            "duration_s": round(wall, 2),
+            "in_rig_worst_lateness_ms": _ms(max(float(v["worst_lateness_s"]) for v in d)),
+            "in_rig_lateness_p99_window_ms": _ms(_pct(
+                [float(v["worst_lateness_s"]) for v in d], 99)),
+            "observed_sim_vs_wall_drift_ms": _ms(last - first),
+            "observed_receive_lag_p50_ms": _ms(_pct(lag, 50)),
+            "observed_receive_lag_p99_ms": _ms(_pct(lag, 99)),
+            "observed_receive_lag_max_ms": _ms(max(lag)),
+            "sim_over_wall": round(sim / (s[-1][0] - recv0), 6),
+            "tick_jitter_p99_ms_median_window": _ms(statistics.median(jit_windows)),
+            "tick_jitter_p99_ms_worst_window": _ms(max(jit_windows)),
+            "receive_jitter_p99_ms": _ms(_pct([abs(i - 1e-3) for i in intervals], 99)),
+            "overruns": int(sum(float(v["overruns"]) for v in d)),
+            "skipped_publications": int(sum(float(v["skipped_publications"]) for v in d)),
+            "ticks": int(sum(float(v["ticks"]) for v in d)),
+            "rig_cpu_percent_of_one_core": round(100 * (cpu_end - cpu0) / wall, 1),
+            "clock_messages_received": len(s),
+        }
+
+    out = {"rate_hz": 1000, "publish_rate_hz": 1000,
+           "first_window": timing(*marks[rt_seconds])}
+    if mem_seconds > rt_seconds:
+        out["whole_run"] = timing(len(samples), len(obs.diags), t1, cpu1)
+    growth = (rss[-1][1] - rss[1][1]) if len(rss) > 2 else float("nan")
+    out["memory"] = {
+        "duration_s": round(rss[-1][0], 1),
+        "rss_start_mb": round(rss[0][1], 1),
+        "rss_after_10s_mb": round(rss[1][1], 1) if len(rss) > 2 else None,
+        "rss_end_mb": round(rss[-1][1], 1),
+        "rss_max_mb": round(max(r for _, r in rss), 1),
+        "rss_growth_after_10s_mb": round(growth, 2),
+        "samples": len(rss),
+    }
+    first = out["first_window"]
+    out["targets"] = {
+        "sim_within_2ms_of_wall": first["in_rig_worst_lateness_ms"] < 2.0,
+        "tick_jitter_p99_under_0.5ms": first["tick_jitter_p99_ms_median_window"] < 0.5,
+        "cpu_under_50_percent": first["rig_cpu_percent_of_one_core"] < 50.0,
+    }
+    return out
+
+
+def bench_fast(seconds: float, follow_clock: bool) -> dict:
+    obs = Observer()
+    clock = [0]
+    if follow_clock:
+        obs.node.create_subscription(Clock, "/clock",
+                                     lambda m: clock.__setitem__(0, clock[0] + 1), QOS)
+    rig = Rig("real_time_factor:=0.0", "publish_rate_hz:=100.0")
+    try:
+        if not obs.spin_until(lambda: len(obs.diags) >= 2, 120.0):
+            raise RuntimeError("rig did not start")
+        cpu0 = rig.cpu_seconds()
+        start = len(obs.diags)
+        obs.spin_for(seconds)
+        cpu1 = rig.cpu_seconds()
+    finally:
+        rig.stop()
+        obs.close()
+    (ta, a), (tb, b) = obs.diags[start - 1], obs.diags[-1]
+    factor = (float(b["sim_time_s"]) - float(a["sim_time_s"])) / (tb - ta)
+    return {"publish_rate_hz": 100, "x_real_time": round(factor, 1),
+            "window_s": round(tb - ta, 2),
+            "rig_cpu_percent_of_one_core": round(100 * (cpu1 - cpu0) / (tb - ta), 1),
+            "clock_messages_received_per_s": round(clock[0] / seconds) if follow_clock
+            else None,
+            "target_50x": factor >= 50.0}
+
+
+def bench_lockstep(seconds: float) -> dict:
+    obs = Observer()
+    pub = obs.node.create_publisher(Float64, "cmd_speed", 100)
+    cmd = Float64(data=50.0)
+    state = {"last": -1, "steps": 0, "t_first": None, "t_last": None}
+
+    def on_joints(msg: JointState) -> None:
+        ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        if ns == state["last"]:
+            return  # a re-offer of t = 0
+        state["last"] = ns
+        now = time.monotonic()
+        if state["t_first"] is None:
+            state["t_first"] = now
+        else:
+            state["steps"] += 1
+        state["t_last"] = now
+        pub.publish(cmd)
+
+    rig = Rig("lockstep:=true")
+    try:
+        obs.node.create_subscription(JointState, "joint_states", on_joints, QOS)
+        if not obs.spin_until(lambda: state["steps"] > 10, 120.0):
+            raise RuntimeError("lockstep rig did not answer")
+        state["steps"], state["t_first"] = 0, time.monotonic()
+        cpu0 = rig.cpu_seconds()
+        obs.spin_for(seconds)
+        cpu1 = rig.cpu_seconds()
+        sim = state["last"] * 1e-9
+    finally:
+        rig.stop()
+        obs.close()
+    wall = state["t_last"] - state["t_first"]
+    rate = state["steps"] / wall
+    return {"steps_per_period": 10, "control_steps_per_s": round(rate, 1),
+            "x_real_time": round(rate / 100, 2), "control_steps": state["steps"],
+            "sim_time_reached_s": round(sim, 2),
+            "rig_cpu_percent_of_one_core": round(100 * (cpu1 - cpu0) / wall, 1),
+            "target_500_per_s": rate >= 500.0}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="short runs (about 1 minute)")
+    parser.add_argument("--realtime-seconds", type=float)
+    parser.add_argument("--memory-seconds", type=float)
+    parser.add_argument("--fast-seconds", type=float)
+    parser.add_argument("--lockstep-seconds", type=float)
+    args = parser.parse_args()
+    q = args.quick
+    rt = args.realtime_seconds or (10.0 if q else 60.0)
+    mem = args.memory_seconds or (30.0 if q else 600.0)
+    fast = args.fast_seconds or (5.0 if q else 15.0)
+    lock = args.lockstep_seconds or (5.0 if q else 20.0)
+    started = time.monotonic()
+    result = {
+        "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
+                    "load_average_at_start": [round(x, 2) for x in os.getloadavg()]},
+        "quick": q,
+        "real_time": bench_real_time(rt, mem),
+        "as_fast_as_possible": {"no_subscribers": bench_fast(fast, False),
+                                "with_clock_follower": bench_fast(fast, True)},
+        "lockstep": bench_lockstep(lock),
+    }
+    result["machine"]["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
+    result["bench_wall_s"] = round(time.monotonic() - started, 1)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
