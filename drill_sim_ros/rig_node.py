@@ -208,6 +208,7 @@ class RigNode(Node):
             self._publish_row(self._last_row)
             self.gate.offered(now)
         self.get_logger().info(self._banner())
+        self._check_publish_rate()
         if not self.lockstep:
             self._thread = threading.Thread(target=self._run_loop, name="rig-pacing",
                                             daemon=True)
@@ -220,6 +221,13 @@ class RigNode(Node):
         return (f"rig: {mode}; {v['rate_hz']:g} Hz steps, outputs every {self._k} steps "
                 f"({self.effective_publish_rate:g} Hz); {len(self._cfg.chain.inertia)} "
                 f"inertias ({v['string.model']}), drive {v['drive.mode']}")
+
+    def _check_publish_rate(self) -> None:
+        wanted = self._cfg.values["publish_rate_hz"]
+        if abs(self.effective_publish_rate - wanted) > 1e-9 * wanted:
+            self.get_logger().warning(
+                f"publish_rate_hz {wanted:g} does not divide rate_hz {self._cfg.rate_hz:g}: "
+                f"publishing every {self._k} steps ({self.effective_publish_rate:g} Hz)")
 
     @property
     def effective_publish_rate(self) -> float:
@@ -402,9 +410,9 @@ class RigNode(Node):
         with self._cond:
             try:
                 self.model.reset(self._pending)
-            except ConfigError as exc:
+            except Exception as exc:
                 response.success = False
-                response.message = str(exc)
+                response.message = _one_line(exc)
                 return response
             changed = self._pending.structural_differences(self._cfg)
             self._cfg = self._pending
@@ -450,18 +458,24 @@ class RigNode(Node):
         if staged is None:
             return
         pending, running, updates = staged
-        with self._cond:
-            self._pending = pending
-            self.model.apply(running)
-            self._cfg = running
-            for name, field in _AS_COMMAND.items():
-                if name in updates:
-                    self.model.command(Commands(**{field: running.values[name]}))
-            self._publish_clock = bool(running.values["publish_clock"])
-            if {"publish_rate_hz", "real_time_factor"} & updates.keys():
-                self._k = steps_per_period(running.rate_hz, running.values["publish_rate_hz"])
-                self._reanchor(time.monotonic())
-            self._cond.notify_all()
+        try:
+            with self._cond:
+                self._pending = pending
+                self.model.apply(running)
+                self._cfg = running
+                for name, field in _AS_COMMAND.items():
+                    if name in updates:
+                        self.model.command(Commands(**{field: running.values[name]}))
+                self._publish_clock = bool(running.values["publish_clock"])
+                if {"publish_rate_hz", "real_time_factor"} & updates.keys():
+                    self._k = steps_per_period(running.rate_hz,
+                                               running.values["publish_rate_hz"])
+                    self._reanchor(time.monotonic())
+                    self._check_publish_rate()
+                self._cond.notify_all()
+        except Exception as exc:  # validated above; never let a parameter kill the node
+            self.get_logger().error(f"applying {', '.join(updates)} failed: {exc}")
+            return
         structural = [n for n in updates if SPECS[n].structural]
         if structural:
             self.get_logger().info(f"{', '.join(structural)}: applied on the next ~/reset")
@@ -582,6 +596,11 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         rclpy.try_shutdown()
         return 0
+    except Exception:
+        if not rclpy.ok():  # SIGINT/SIGTERM while starting up
+            rclpy.try_shutdown()
+            return 0
+        raise
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     if not node.lockstep:
