@@ -163,7 +163,15 @@ def import_message_type(type_name: str) -> type:
 class _Recorded:
     """One recorded topic: its subscription and the publisher profiles seen so far."""
 
-    __slots__ = ("msg_type", "offers", "publishers", "request", "subscription", "type_name")
+    __slots__ = (
+        "count",
+        "msg_type",
+        "offers",
+        "publishers",
+        "request",
+        "subscription",
+        "type_name",
+    )
 
     def __init__(self, type_name: str, msg_type: type) -> None:
         self.type_name = type_name
@@ -172,6 +180,7 @@ class _Recorded:
         self.publishers = -1
         self.request: dict[str, Any] | None = None
         self.subscription = None
+        self.count = 0  # messages recorded
 
 
 def topic_list(value: Any, name: str) -> list[str]:
@@ -379,7 +388,7 @@ class RecorderNode(Node):
         holder: list = []
 
         def record(data: bytes, info: dict[str, Any]) -> None:
-            self._record_one(name, data, info, write, now, use_sim_time)
+            self._record_one(name, entry, data, info, write, now, use_sim_time)
             if not holder:
                 return
             handle = holder[0].handle
@@ -389,7 +398,7 @@ class RecorderNode(Node):
                     got = handle.take_message(entry.msg_type, True)
                     if got is None:
                         break
-                    self._record_one(name, got[0], got[1], write, now, use_sim_time)
+                    self._record_one(name, entry, got[0], got[1], write, now, use_sim_time)
                     taken += 1
 
         sub = self.create_subscription(entry.msg_type, name, record, qos, raw=True)
@@ -397,13 +406,14 @@ class RecorderNode(Node):
         self.get_logger().info(f"recording {name} [{entry.type_name}]")
         return sub
 
-    def _record_one(self, name, data, info, write, now, use_sim_time) -> None:
+    def _record_one(self, name, entry, data, info, write, now, use_sim_time) -> None:
         if use_sim_time:
             log_time = now().nanoseconds
         else:
             log_time = info.get("received_timestamp") or now().nanoseconds
         publish_time = info.get("source_timestamp") or log_time
         write(name, data, log_time, publish_time)
+        entry.count += 1
         self.messages += 1
 
     def _flush(self) -> None:
@@ -411,6 +421,11 @@ class RecorderNode(Node):
             self.writer.flush_if_due()
 
     # ------------------------------------------------------------------ shutdown
+    def count(self, topic: str) -> int:
+        """Messages recorded on ``topic`` so far."""
+        entry = self.recorded.get(topic)
+        return 0 if entry is None else entry.count
+
     def close_bag(self) -> None:
         """Stop recording and finish the bag (summary, metadata.yaml). Idempotent."""
         writer, self.writer = self.writer, None
