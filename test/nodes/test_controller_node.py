@@ -135,10 +135,11 @@ def test_follows_sim_time_and_pauses_with_the_clock(harness):
                         and h.ctl.controller._t > 101.99)
     # The ramp follows sim time, not wall time: 2 s at 10 rad/s^2 -> 20 rad/s.
     assert h.commands[-1] == pytest.approx(20.0, abs=0.5)
-    # Paused clock: no more commands.
-    count = len(h.commands)
+    # Paused clock: once the commands already in flight have arrived, no more come.
     h.spin_for(0.5)
-    assert len(h.commands) <= count + 1
+    count = len(h.commands)
+    h.spin_for(1.0)
+    assert len(h.commands) == count
 
 
 def test_mode_changes_at_run_time_over_the_parameter_service(harness):
