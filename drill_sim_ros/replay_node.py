@@ -57,6 +57,7 @@ NS_PER_S = 1_000_000_000
 CLOCK_PERIOD_S = 0.025
 CLOCK_TOPIC = "/clock"
 ACK_TIMEOUT_S = 2.0
+MATCH_SETTLE_S = 0.3
 
 
 class ReplayParameterError(RecorderParameterError):
@@ -260,6 +261,9 @@ class ReplayNode(Node):
         want = self.wait_for_subscribers
         while not self._stop.is_set():
             if all(p.get_subscription_count() >= want for p in self.topic_publishers.values()):
+                # matched on the writer side; give the readers a moment to match us too (a
+                # volatile reader drops samples from a writer it has not matched yet)
+                self._stop.wait(MATCH_SETTLE_S)
                 return
             self._stop.wait(0.02)
 
