@@ -81,7 +81,10 @@ def _cdr_string(text: str, offset: int) -> tuple[bytes, int]:
     """Bytes of one CDR string placed at ``offset`` (4-aligned before it), and the new offset."""
     if "\x00" in text:
         raise CdrError(f"CDR strings cannot contain NUL characters: {text!r}")
-    raw = text.encode("utf-8") + b"\x00"
+    try:
+        raw = text.encode("utf-8") + b"\x00"
+    except UnicodeEncodeError as err:
+        raise CdrError(f"CDR strings must be valid UTF-8: {err}") from None
     pad = -offset % 4
     out = b"\x00" * pad + struct.pack("<I", len(raw)) + raw
     return out, offset + len(out)

@@ -14,7 +14,9 @@ from drill_sim_ros.bag import CdrError, cdr
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 anyfloat = st.floats(width=64)
 # ROS strings are C strings: no NUL inside
-text = st.text(alphabet=st.characters(blacklist_characters="\x00"), max_size=12)
+text = st.text(
+    alphabet=st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=12
+)
 names = st.lists(text, max_size=4)
 arrays = st.lists(finite, max_size=4)
 stamps = st.tuples(st.integers(-(2**31), 2**31 - 1), st.integers(0, 999_999_999))

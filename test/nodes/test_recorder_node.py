@@ -104,7 +104,7 @@ def test_records_raw_bytes_times_and_qos(graph):
         js = JointState(name=["top_drive", "bit"], position=[float(i), 0.0])
         js.header.stamp.sec = i
         js_pub.publish(js)
-    assert g.spin_until(lambda: rec.messages >= 100)
+    assert g.spin_until(lambda: rec.count("/speed") >= 50 and rec.count("/joint_states") >= 50)
     reader = g.close_bag()
     assert reader.topics["/speed"].type == "std_msgs/msg/Float64"
     offered = reader.topics["/speed"].offered_qos_profiles
@@ -172,7 +172,7 @@ def test_transient_local_publisher_latched_message_recorded(graph):
     rec = g.start_recorder()
     assert g.spin_until(lambda: g.recorded("/config_latched"))
     assert rec.recorded["/config_latched"].request["durability"] == "transient_local"
-    assert g.spin_until(lambda: rec.messages >= 1)
+    assert g.spin_until(lambda: rec.count("/config_latched") >= 1)
     reader = g.close_bag()
     (profile,) = reader.topics["/config_latched"].offered_qos_profiles
     assert profile["durability"] == "transient_local"
@@ -198,7 +198,7 @@ def test_best_effort_and_mixed_publishers(graph):
     )
     pub_mixed_be.publish(Float64(data=1.0))
     pub_rel.publish(Float64(data=2.0))
-    assert g.spin_until(lambda: rec.messages >= 2)
+    assert g.spin_until(lambda: rec.count("/mixed") >= 2)
     reader = g.close_bag()
     reliabilities = sorted(p["reliability"] for p in reader.topics["/mixed"].offered_qos_profiles)
     assert reliabilities == ["best_effort", "reliable"]
