@@ -307,14 +307,20 @@ def main() -> int:
     fast = args.fast_seconds or (5.0 if q else 15.0)
     lock = args.lockstep_seconds or (5.0 if q else 20.0)
     started = time.monotonic()
+    def guarded(fn, *a):
+        try:
+            return fn(*a)
+        except Exception as exc:  # report and go on with the other sections
+            return {"error": f"{type(exc).__name__}: {exc}"}
+
     result = {
         "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                     "load_average_at_start": [round(x, 2) for x in os.getloadavg()]},
         "quick": q,
-        "real_time": bench_real_time(rt, mem),
-        "as_fast_as_possible": {"no_subscribers": bench_fast(fast, False),
-                                "with_clock_follower": bench_fast(fast, True)},
-        "lockstep": bench_lockstep(lock),
+        "real_time": guarded(bench_real_time, rt, mem),
+        "as_fast_as_possible": {"no_subscribers": guarded(bench_fast, fast, False),
+                                "with_clock_follower": guarded(bench_fast, fast, True)},
+        "lockstep": guarded(bench_lockstep, lock),
     }
     result["machine"]["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
     result["bench_wall_s"] = round(time.monotonic() - started, 1)

@@ -200,9 +200,13 @@ class RigNode(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-        self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics,
-                                             clock=self._steady)
+        self._diag_next = time.monotonic() + DIAGNOSTICS_PERIOD_S
         if self.lockstep:
+            # Without a pacing thread, executor timers do the periodic work. (With one, the
+            # thread publishes diagnostics itself: an executor timer, even an idle one, holds
+            # the GIL for about a millisecond each time it fires, just when a tick is due.)
+            self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD_S,
+                                                 self._publish_diagnostics, clock=self._steady)
             self._offer_timer = self.create_timer(0.1, self._reoffer, clock=self._steady)
         with self._lock:
             self._publish_row(self._last_row)
@@ -210,6 +214,7 @@ class RigNode(Node):
         self.get_logger().info(self._banner())
         self._check_publish_rate()
         if not self.lockstep:
+            self._reanchor(time.monotonic())  # the clock starts now, not at set-up
             self._thread = threading.Thread(target=self._run_loop, name="rig-pacing",
                                             daemon=True)
             self._thread.start()
@@ -316,11 +321,13 @@ class RigNode(Node):
                 with self._cond:
                     if self.paused:
                         self._cond.wait(0.1)
+                        self._diagnostics_due(time.monotonic())
                         continue
                     fast = self._cfg.values["real_time_factor"] == 0.0
                     self._set_thread_priority(not fast)
                     if fast:
                         self._fast_chunk()
+                        self._diagnostics_due(time.monotonic())
                     else:
                         wait = self._real_time_tick()
                         if wait > 0.0:
@@ -347,7 +354,17 @@ class RigNode(Node):
         late = now - self.pacer.boundary_time(self.pacer.next_boundary(step))
         self.stats.tick(late, periods, end - now, now,
                         self._k / self.pacer.steps_per_second)
+        if self._diagnostics_due(end):  # in the slack after the tick
+            end = time.monotonic()
         return self.pacer.deadline(boundary) - end
+
+    def _diagnostics_due(self, now: float) -> bool:
+        """Pacing thread: publish diagnostics if a period has passed; True if it did."""
+        if now < self._diag_next:
+            return False
+        self._diag_next = max(self._diag_next + DIAGNOSTICS_PERIOD_S, now)
+        self._publish_diagnostics()
+        return True
 
     def _fast_chunk(self, budget_s: float = 0.005, periods: int = 10) -> None:
         """As fast as possible: integrate and publish periods for about ``budget_s``."""
