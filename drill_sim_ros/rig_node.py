@@ -627,6 +627,11 @@ def main(args: list[str] | None = None) -> int:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # A signal that shuts the context down while the executor builds its wait set comes
+        # out as RCLError ("context is not valid"), not ExternalShutdownException.
+        if node.context.ok():
+            raise
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not interrupt
         signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the clean-up below

@@ -300,11 +300,19 @@ def test_runs_the_paper_file_with_topics_pause_reset_params_and_bad_commands(sta
     assert "rejected cmd_speed" in log  # the (throttled) warning
 
 
-def test_sigint_shuts_down_cleanly(start, probe):
-    rig = start()
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_shuts_down_cleanly_while_busy(start, probe, sig):
+    rig = start("--ros-args", "-p", "real_time_factor:=6.0")
     d = probe.watch()
     assert probe.spin_until(lambda: len(d["joints"]) > 5), rig.stop()[1]
-    rc, log = rig.stop(signal.SIGINT)
+    # Keep its executor busy with commands while the signal lands.
+    for _ in range(200):
+        d["cmd"]["cmd_speed"].publish(Float64(data=40.0))
+        probe.spin_for(0.002)
+    rig.proc.send_signal(sig)
+    for _ in range(200):
+        d["cmd"]["cmd_speed"].publish(Float64(data=45.0))
+    rc, log = rig.stop(sig)
     assert_clean(rc, log)
 
 
