@@ -21,10 +21,7 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-import rclpy
-import rclpy.exceptions
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
@@ -32,6 +29,7 @@ from std_msgs.msg import Float64
 
 from .control import CONTROLLER_PARAMETERS, Controller, Measurements, Settings
 from .control.controller import PARAMS, ControllerParam
+from .node_main import run_node
 
 __all__ = ["ControllerNode", "main"]
 
@@ -126,25 +124,8 @@ class ControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """``ros2 run drill_sim_ros controller``; SIGINT and SIGTERM stop it cleanly."""
-    rclpy.init(args=args)
-    node = None
-    rc = 0
-    try:
-        node = ControllerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, rclpy.exceptions.InvalidParameterTypeException,
-            rclpy.exceptions.InvalidParameterValueException) as exc:  # bad start-up values
-        print(f"controller: {exc}", file=sys.stderr)
-        rc = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return rc
-
+    """``ros2 run drill_sim_ros controller``: 0 on SIGINT/SIGTERM, 2 on bad parameters."""
+    return run_node("controller", ControllerNode, args)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -24,11 +24,8 @@ __all__ = ["LockstepGate", "RealTimePacer", "RejectCounter", "StickSlipWindow", 
 
 
 def steps_per_period(rate_hz: float, publish_rate_hz: float) -> int:
-    """Whole physics steps per publish period (at least 1): ``round(rate_hz / publish_rate_hz)``.
-
-    A publish rate that does not divide the step rate is served at the nearest rate that does,
-    ``rate_hz / steps_per_period``.
-    """
+    """Whole physics steps per publish period (at least 1): ``round(rate_hz / publish_rate_hz)``
+    (RigConfig only accepts publish rates that divide the step rate)."""
     if not (rate_hz > 0.0 and publish_rate_hz > 0.0):
         raise ValueError("rates must be positive")
     return max(1, round(rate_hz / publish_rate_hz))

@@ -59,6 +59,10 @@ def _value(node: yaml.Node, where: str) -> Any:
             if not isinstance(item, yaml.ScalarNode):
                 raise ParamFileError(f"{where}: nested lists are not ROS parameters")
             items.append(typed_scalar(item.value, plain=item.style is None))
+        kinds = sorted({type(item).__name__ for item in items})
+        if len(kinds) > 1:  # rcl refuses such a file too
+            raise ParamFileError(f"{where}: a list must hold one type, got {' and '.join(kinds)}"
+                                 f" (write 2900.0, not 2900, in a list of doubles)")
         return items
     raise ParamFileError(f"{where}: unexpected mapping")
 

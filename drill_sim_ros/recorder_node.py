@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import contextlib
 import importlib
-import signal
 import sys
 from typing import Any
 
@@ -33,7 +32,7 @@ import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
@@ -47,6 +46,7 @@ from rclpy.qos import (
 from .bag import BagError
 from .bag import qos as bag_qos
 from .bag.writer import BagWriter, default_bag_name
+from .node_main import error, one_line, run_node
 
 __all__ = [
     "RecorderNode",
@@ -457,54 +457,27 @@ def _same_matching(a: dict[str, Any], b: dict[str, Any]) -> bool:
     return a["reliability"] == b["reliability"] and a["durability"] == b["durability"]
 
 
-def _one_line(exc: BaseException) -> str:
-    return " ".join(str(exc).split()) or type(exc).__name__
-
-
 def main(args: list[str] | None = None) -> int:
     """Console entry point ``recorder``: 0 after SIGINT/SIGTERM, 2 on bad parameters or an
     existing output, 1 if the bag cannot be written."""
-    try:
-        rclpy.init(args=args)
-    except Exception as exc:
-        print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    try:
-        node = RecorderNode()
-    except (RecorderParameterError, BagError) as exc:
-        print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        rclpy.try_shutdown()
-        return 0
-    except Exception as exc:  # e.g. rclpy rejecting a parameter override's type
-        print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    code = 0
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except BagError as exc:
-        print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
-        code = 1
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut the
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # bag's summary short
-        try:
-            node.close_bag()
-        except (BagError, OSError) as exc:
-            print(f"recorder: error: {_one_line(exc)}", file=sys.stderr)
-            code = 1
-        executor.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return code
 
+    def spin(executor: SingleThreadedExecutor, node: RecorderNode) -> int:
+        try:
+            executor.spin()
+        except BagError as exc:
+            error("recorder", one_line(exc))
+            return 1
+        return 0
+
+    def finish(node: RecorderNode) -> int:
+        try:
+            node.close_bag()  # a second Ctrl-C must not cut the bag's summary short
+        except (BagError, OSError) as exc:
+            error("recorder", one_line(exc))
+            return 1
+        return 0
+
+    return run_node("recorder", RecorderNode, args, spin=spin, finish=finish)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -26,7 +26,6 @@ part is played first, with a warning) or a message type not installed; 2 for bad
 
 from __future__ import annotations
 
-import signal
 import sys
 import threading
 import time
@@ -35,7 +34,7 @@ from typing import Any
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -44,6 +43,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from .bag import BagError, cdr
 from .bag import qos as bag_qos
 from .bag.reader import BagReader
+from .node_main import error, run_node
 from .recorder_node import (
     RecorderParameterError,
     import_message_type,
@@ -322,55 +322,24 @@ class ReplayNode(Node):
         super().destroy_node()
 
 
-def _one_line(exc: BaseException) -> str:
-    return " ".join(str(exc).split()) or type(exc).__name__
-
-
 def main(args: list[str] | None = None) -> int:
     """Console entry point ``replay``: 0 at the end of the bag (or on SIGINT/SIGTERM),
     1 for an unplayable bag, 2 for bad parameters."""
-    try:
-        rclpy.init(args=args)
-    except Exception as exc:
-        print(f"replay: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    try:
-        node = ReplayNode()
-    except ReplayParameterError as exc:
-        print(f"replay: error: {_one_line(exc)}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    except BagError as exc:
-        print(f"replay: error: {_one_line(exc)}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        rclpy.try_shutdown()
-        return 0
-    except Exception as exc:  # e.g. rclpy rejecting a parameter override's type
-        print(f"replay: error: {_one_line(exc)}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    code = 0
-    try:
+
+    def spin(executor: SingleThreadedExecutor, node: ReplayNode) -> int:
         while not node.done.is_set():
             executor.spin_once(timeout_sec=0.05)
         if node.error:
-            print(f"replay: error: {node.error}", file=sys.stderr)
-            code = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        node.stop()
-        executor.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+            error("replay", node.error)
+            return 1
+        return 0
 
+    def finish(node: ReplayNode) -> int:
+        node.stop()
+        return 0
+
+    return run_node("replay", ReplayNode, args, exit_codes=((BagError, 1),), spin=spin,
+                    finish=finish)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import sys
 import threading
 import time
@@ -35,7 +34,7 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -44,6 +43,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
+from .node_main import one_line, run_node
 from .pacing import (
     LockstepGate,
     RealTimePacer,
@@ -212,7 +212,6 @@ class RigNode(Node):
             self._publish_row(self._last_row)
             self.gate.offered(now)
         self.get_logger().info(self._banner())
-        self._check_publish_rate()
         if not self.lockstep:
             self._reanchor(time.monotonic())  # the clock starts now, not at set-up
             self._thread = threading.Thread(target=self._run_loop, name="rig-pacing",
@@ -226,13 +225,6 @@ class RigNode(Node):
         return (f"rig: {mode}; {v['rate_hz']:g} Hz steps, outputs every {self._k} steps "
                 f"({self.effective_publish_rate:g} Hz); {len(self._cfg.chain.inertia)} "
                 f"inertias ({v['string.model']}), drive {v['drive.mode']}")
-
-    def _check_publish_rate(self) -> None:
-        wanted = self._cfg.values["publish_rate_hz"]
-        if abs(self.effective_publish_rate - wanted) > 1e-9 * wanted:
-            self.get_logger().warning(
-                f"publish_rate_hz {wanted:g} does not divide rate_hz {self._cfg.rate_hz:g}: "
-                f"publishing every {self._k} steps ({self.effective_publish_rate:g} Hz)")
 
     @property
     def effective_publish_rate(self) -> float:
@@ -429,7 +421,7 @@ class RigNode(Node):
                 self.model.reset(self._pending)
             except Exception as exc:
                 response.success = False
-                response.message = _one_line(exc)
+                response.message = one_line(exc)
                 return response
             changed = self._pending.structural_differences(self._cfg)
             self._cfg = self._pending
@@ -488,7 +480,6 @@ class RigNode(Node):
                     self._k = steps_per_period(running.rate_hz,
                                                running.values["publish_rate_hz"])
                     self._reanchor(time.monotonic())
-                    self._check_publish_rate()
                 self._cond.notify_all()
         except Exception as exc:  # validated above; never let a parameter kill the node
             self.get_logger().error(f"applying {', '.join(updates)} failed: {exc}")
@@ -592,54 +583,17 @@ def _text(value: Any) -> str:
     return str(value)
 
 
-def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    return text or type(exc).__name__
-
-
 def main(args: list[str] | None = None) -> int:
     """Console entry point ``rig``: exit 0 on SIGINT/SIGTERM, 2 on bad parameters."""
-    try:
-        rclpy.init(args=args)
-    except Exception as exc:  # rcl could not parse the arguments or the parameter file
-        print(f"rig: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    try:
-        node = RigNode()
-    except ConfigError as exc:
-        print(f"rig: error: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        rclpy.try_shutdown()
-        return 0
-    except Exception:
-        if not rclpy.ok():  # SIGINT/SIGTERM while starting up
-            rclpy.try_shutdown()
-            return 0
-        raise
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    if not node.lockstep:
-        # Bound how long the executor thread can keep the pacing thread off the GIL.
-        sys.setswitchinterval(0.001)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        # A signal that shuts the context down while the executor builds its wait set comes
-        # out as RCLError ("context is not valid"), not ExternalShutdownException.
-        if node.context.ok():
-            raise
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not interrupt
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the clean-up below
-        executor.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
 
+    def spin(executor: SingleThreadedExecutor, node: RigNode) -> int:
+        if not node.lockstep:
+            # Bound how long the executor thread can keep the pacing thread off the GIL.
+            sys.setswitchinterval(0.001)
+        executor.spin()
+        return 0
+
+    return run_node("rig", RigNode, args, spin=spin)
 
 if __name__ == "__main__":
     sys.exit(main())

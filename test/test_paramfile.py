@@ -32,13 +32,13 @@ rig:
   ros__parameters:
     friction:
       wob: 2.0
-      list: [1, 2.5]
+      list: [1.0, 2.5]
 other:
   ros__parameters:
     rate_hz: 1.0
 """
     assert load_param_text(text) == {"rate_hz": 500.0, "friction.wob": 2.0,
-                                     "friction.list": [1, 2.5]}
+                                     "friction.list": [1.0, 2.5]}
     assert load_param_text(text, "/other")["rate_hz"] == 1.0
     assert load_param_text(text, "/ns/rig")["rate_hz"] == 500.0
 
@@ -49,6 +49,7 @@ other:
      ("rig:\n  params:\n    a: 1\n", "expected 'ros__parameters'"),
      ("foo:\n  ros__parameters:\n    a: 1\n", "no 'ros__parameters' section"),
      ("rig:\n  ros__parameters:\n    a: [[1]]\n", "nested lists"),
+     ("rig:\n  ros__parameters:\n    a: [2900, 388.0]\n", "one type, got float and int"),
      ("rig: {ros__parameters: {a: 1}\n", "not valid YAML")],
 )
 def test_bad_files_give_one_line_errors(text, message):

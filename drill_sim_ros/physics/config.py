@@ -235,7 +235,11 @@ class RigConfig:
         )
         drive.check_speed("drive.speed_setpoint", v["drive.speed_setpoint"])
         drive.check_torque("drive.torque", v["drive.torque"])
-        if v["publish_rate_hz"] <= 0.0 or v["publish_rate_hz"] > v["rate_hz"]:
-            raise ConfigError("publish_rate_hz", f"must be in (0, rate_hz = {v['rate_hz']:g}], "
-                                                 f"got {v['publish_rate_hz']:g}")
+        publish, rate = v["publish_rate_hz"], v["rate_hz"]
+        if publish <= 0.0 or publish > rate:
+            raise ConfigError("publish_rate_hz", f"must be in (0, rate_hz = {rate:g}], "
+                                                 f"got {publish:g}")
+        if abs(round(rate / publish) * publish - rate) > 1e-9 * rate:
+            raise ConfigError("publish_rate_hz", f"must divide rate_hz = {rate:g} Hz into whole "
+                                                 f"steps, got {publish:g}")
         return cls(values=v, chain=chain, friction=friction, drive=drive)

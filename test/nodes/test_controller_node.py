@@ -157,6 +157,11 @@ def test_mode_changes_at_run_time_over_the_parameter_service(harness):
     future = client.set_parameters([Parameter("ztorque.gain", value=-1.0)])
     assert h.spin_until(future.done)
     assert not future.result().results[0].successful
+    # Let ztorque's filter start from the steady 38 kN*m (mode changes are bumpless: it
+    # starts from the torque of its first update), then step the torque.
+    h.commands.clear()
+    assert h.spin_until(lambda: (h.measure(speed=50.0, torque=38000.0) or True)
+                        and len(h.commands) >= 3)
     # A torque rise of 4094 N*m slows the top drive by about 4094 / 409.4 = 10 rad/s.
     h.commands.clear()
     assert h.spin_until(lambda: (h.measure(speed=50.0, torque=38000.0 + 4094.0) or True)

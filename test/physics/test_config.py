@@ -38,6 +38,7 @@ def test_defaults_are_the_paper_case():
         ({"drive.torque": 2e5}, "drive.torque"),
         ({"rate_hz": 0.0}, "rate_hz"),
         ({"publish_rate_hz": 2000.0}, "publish_rate_hz"),
+        ({"publish_rate_hz": 300.0}, "publish_rate_hz"),
         ({"lockstep": 1}, "lockstep"),
     ],
 )

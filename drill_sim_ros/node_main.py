@@ -1,0 +1,82 @@
+"""How every drill_sim_ros executable starts, spins and stops.
+
+``run_node`` gives the four nodes one behaviour: a one-line ``PROG: error: ...`` and a
+non-zero exit for anything that goes wrong at start-up (bad arguments, parameter files or
+parameter values), exit 0 on SIGINT/SIGTERM with no traceback (also when the signal lands
+while the executor builds its wait set, which rclpy reports as an RCLError), and a clean-up
+that a second Ctrl-C cannot interrupt.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+EXIT_USAGE = 2
+
+
+def one_line(exc: BaseException) -> str:
+    """An exception's message on one line (its type name if it has none)."""
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def error(prog: str, message: str) -> None:
+    """Print ``PROG: error: message`` to stderr."""
+    print(f"{prog}: error: {message}", file=sys.stderr)
+
+
+def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = None, *,
+             exit_codes: Sequence[tuple[type[BaseException] | tuple[type[BaseException], ...],
+                                        int]] = (),
+             spin: Callable[[SingleThreadedExecutor, Node], int] | None = None,
+             finish: Callable[[Node], int] | None = None) -> int:
+    """Init rclpy, build the node, spin it, shut down; return the process exit code.
+
+    ``exit_codes`` maps start-up exception types to exit codes (others: 2). ``spin`` runs
+    the node and returns a code (default: spin until shutdown, 0); ``finish`` runs first in
+    the clean-up and may return a non-zero code.
+    """
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # rcl could not parse the arguments or a parameter file
+        error(prog, one_line(exc))
+        return EXIT_USAGE
+    try:
+        node = make_node()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        rclpy.try_shutdown()
+        return 0
+    except Exception as exc:
+        stopped = not rclpy.ok()  # SIGINT/SIGTERM while starting up
+        rclpy.try_shutdown()
+        if stopped:
+            return 0
+        error(prog, one_line(exc))
+        return next((code for kinds, code in exit_codes if isinstance(exc, kinds)), EXIT_USAGE)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    code = 0
+    try:
+        if spin is None:
+            executor.spin()
+        else:
+            code = spin(executor, node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:
+        if node.context.ok():
+            raise
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if finish is not None:
+            code = finish(node) or code
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return code
