@@ -1,40 +1,33 @@
 """In-process tests of the ``controller`` node: fresh context per test, no timing asserts."""
 
-import time
 
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from ros_graph import RosGraph  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 from drill_sim_ros.controller_node import ControllerNode  # noqa: E402
 
-TIMEOUT = 30.0
 
-
-class Harness:
+class Harness(RosGraph):
     """A controller and a fake rig node in one fresh context and executor."""
 
     def __init__(self, overrides=()):
-        self.context = Context()
-        rclpy.init(context=self.context)
-        self.ctl = ControllerNode(context=self.context, parameter_overrides=list(overrides))
-        self.rig = rclpy.create_node("fake_rig", context=self.context)
+        super().__init__()
+        self.ctl = self.add(ControllerNode(context=self.context,
+                                           parameter_overrides=list(overrides)))
+        self.rig = self.create_node("fake_rig")
         self.pub = {name: self.rig.create_publisher(Float64, name, 10)
                     for name in ("string_torque", "top_drive_speed", "motor_torque")}
         self.clock = self.rig.create_publisher(Clock, "/clock", 10)
         self.commands = []
         self.rig.create_subscription(Float64, "cmd_speed",
                                      lambda msg: self.commands.append(msg.data), 100)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.ctl)
-        self.executor.add_node(self.rig)
 
     def measure(self, speed=None, torque=None, motor=None):
         for name, value in (("top_drive_speed", speed), ("string_torque", torque),
@@ -47,26 +40,6 @@ class Harness:
         msg.clock.sec = int(seconds)
         msg.clock.nanosec = round((seconds - int(seconds)) * 1e9)
         self.clock.publish(msg)
-
-    def spin_until(self, condition, timeout=TIMEOUT):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-            if condition():
-                return True
-        return False
-
-    def spin_for(self, seconds):
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-
-    def close(self):
-        self.executor.shutdown()
-        self.ctl.destroy_node()
-        self.rig.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
 
 @pytest.fixture
 def harness():

@@ -9,10 +9,9 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from ros_graph import RosGraph  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64, String  # noqa: E402
@@ -26,37 +25,23 @@ from drill_sim_ros.recorder_node import (  # noqa: E402
     qos_from_profile,
 )
 
-TIMEOUT = 30.0
 
-
-class Graph:
+class Graph(RosGraph):
     """One context with a recorder and a probe node (publishers), one executor."""
 
     def __init__(self, tmp_path, **params):
-        self.context = Context()
-        rclpy.init(context=self.context)
+        super().__init__()
         self.out = tmp_path / params.pop("name", "bag")
-        self.probe = rclpy.create_node("probe", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.probe)
+        self.probe = self.create_node("probe")
         self.recorder = None
         self.params = {"output": str(self.out), **params}
 
     def start_recorder(self):
         overrides = [Parameter(k, value=v) for k, v in self.params.items()]
-        self.recorder = RecorderNode(
+        self.recorder = self.add(RecorderNode(
             context=self.context, parameter_overrides=overrides, use_global_arguments=False
-        )
-        self.executor.add_node(self.recorder)
+        ))
         return self.recorder
-
-    def spin_until(self, condition, timeout=TIMEOUT):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-            if condition():
-                return True
-        return False
 
     def recorded(self, topic):
         entry = self.recorder.recorded.get(topic)
@@ -68,14 +53,6 @@ class Graph:
     def close_bag(self):
         self.recorder.close_bag()
         return BagReader(self.out)
-
-    def close(self):
-        self.executor.shutdown()
-        if self.recorder is not None:
-            self.recorder.destroy_node()
-        self.probe.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
 
 @pytest.fixture
 def graph(tmp_path):
@@ -230,7 +207,7 @@ def test_split_by_duration(graph):
     assert g.spin_until(lambda: g.recorded("/split") and g.matched(pub))
     for i in range(12):
         pub.publish(Float64(data=float(i)))
-        g.spin_until(lambda: False, timeout=0.05)
+        g.spin_for(0.05)
     assert g.spin_until(lambda: rec.messages >= 12)
     reader = g.close_bag()
     assert len(reader.files) >= 2

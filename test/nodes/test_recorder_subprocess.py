@@ -14,10 +14,9 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.context import Context  # noqa: E402
 from rclpy.duration import Duration  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile  # noqa: E402
+from ros_graph import RosGraph  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 from drill_sim_ros.bag import api, cdr  # noqa: E402
@@ -31,27 +30,9 @@ TIMEOUT = 60.0
 pytestmark = pytest.mark.skipif(not RECORDER.exists(), reason="recorder not installed")
 
 
-class Probe:
+class Probe(RosGraph):
     def __init__(self):
-        self.context = Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node("test_probe", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-
-    def spin_until(self, condition, timeout=TIMEOUT):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.02)
-            if condition():
-                return True
-        return False
-
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
+        super().__init__("test_probe", timeout=TIMEOUT)
 
 @pytest.fixture
 def probe():

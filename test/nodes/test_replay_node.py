@@ -10,9 +10,9 @@ import pytest
 rclpy = pytest.importorskip("rclpy")
 
 from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from ros_graph import RosGraph  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64, String  # noqa: E402
 
@@ -24,7 +24,6 @@ from drill_sim_ros.replay_node import (  # noqa: E402
     ReplayParameterError,
 )
 
-TIMEOUT = 30.0
 N = 40
 STEP_NS = 10_000_000  # 10 ms between messages: 0.39 s of bag
 T0 = 1_700_000_000 * 10**9
@@ -57,11 +56,10 @@ def bag(tmp_path):
     return path
 
 
-class Player:
+class Player(RosGraph):
     def __init__(self, bag, **params):
-        self.context = Context()
-        rclpy.init(context=self.context)
-        self.probe = rclpy.create_node("probe", context=self.context)
+        super().__init__()
+        self.probe = self.create_node("probe")
         self.got = {"/speed": [], "/other": [], "/latched": [], "/clock": []}
         self.arrival = []
         self.probe.create_subscription(Float64, "/speed", self._speed, RELIABLE)
@@ -77,29 +75,17 @@ class Player:
             lambda m: self.got["/clock"].append(m.clock.sec * 10**9 + m.clock.nanosec),
             RELIABLE,
         )
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.probe)
         overrides = [Parameter(k, value=v) for k, v in {"bag": str(bag), **params}.items()]
-        self.node = None
-        self.node = ReplayNode(
+        self.node = self.add(ReplayNode(
             context=self.context,
             parameter_overrides=overrides,
             use_global_arguments=False,
             autostart=False,
-        )
-        self.executor.add_node(self.node)
+        ))
 
     def _speed(self, msg):
         self.got["/speed"].append(msg.data)
         self.arrival.append(time.monotonic())
-
-    def spin_until(self, condition, timeout=TIMEOUT):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-            if condition():
-                return True
-        return False
 
     def play(self, until=None):
         pubs = list(self.node.topic_publishers.values())
@@ -109,16 +95,8 @@ class Player:
         started = time.monotonic()
         self.node.start()
         assert self.spin_until(self.node.done.is_set if until is None else until)
-        self.spin_until(lambda: False, timeout=0.3)  # let the last messages arrive
+        self.spin_for(0.3)  # let the last messages arrive
         return time.monotonic() - started
-
-    def close(self):
-        self.executor.shutdown()
-        if self.node is not None:
-            self.node.destroy_node()
-        self.probe.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
 
 @pytest.fixture
 def player():

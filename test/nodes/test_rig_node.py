@@ -2,7 +2,6 @@
 
 import itertools
 import math
-import time
 
 import numpy as np
 import pytest
@@ -11,9 +10,9 @@ rclpy = pytest.importorskip("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import QoSProfile  # noqa: E402
+from ros_graph import RosGraph  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
@@ -29,23 +28,20 @@ from drill_sim_ros.physics import (  # noqa: E402
 )
 from drill_sim_ros.rig_node import FLOAT_TOPICS, RigNode  # noqa: E402
 
-TIMEOUT = 30.0
 F = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
 QOS = QoSProfile(depth=1000)
 
 
-class Harness:
+class Harness(RosGraph):
     """A rig and a probe node (publishers of commands, subscribers of everything) in one
     fresh context and executor."""
 
     def __init__(self, overrides=(), namespace=None):
-        self.context = Context()
-        rclpy.init(context=self.context)
-        self.rig = None
-        self.rig = RigNode(context=self.context, parameter_overrides=list(overrides),
-                           namespace=namespace, use_global_arguments=False)
+        super().__init__()
+        self.rig = self.add(RigNode(context=self.context, parameter_overrides=list(overrides),
+                                    namespace=namespace, use_global_arguments=False))
         ns = self.rig.get_namespace().rstrip("/")
-        self.probe = rclpy.create_node("probe", context=self.context)
+        self.probe = self.create_node("probe")
         self.joints = []
         self.floats = {t: [] for t in FLOAT_TOPICS}
         self.clock = []
@@ -63,44 +59,14 @@ class Harness:
                     for t in ("cmd_speed", "cmd_torque", "cmd_wob")}
         self.pause = self.probe.create_client(SetBool, f"{ns}/rig/pause")
         self.reset = self.probe.create_client(Trigger, f"{ns}/rig/reset")
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.rig)
-        self.executor.add_node(self.probe)
-
-    def spin_until(self, condition, timeout=TIMEOUT):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-            if condition():
-                return True
-        return False
-
-    def spin_for(self, seconds):
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
 
     def connected(self):
         return (self.rig.count_subscribers(self.rig.resolve_topic_name("joint_states")) > 0
                 and all(self.rig.count_publishers(self.rig.resolve_topic_name(t)) > 0
                         for t in self.cmd))
 
-    def call(self, client, request):
-        assert self.spin_until(client.service_is_ready)
-        future = client.call_async(request)
-        assert self.spin_until(future.done)
-        return future.result()
-
     def send(self, topic, value):
         self.cmd[topic].publish(Float64(data=float(value)))
-
-    def close(self):
-        self.executor.shutdown()
-        if self.rig is not None:
-            self.rig.destroy_node()
-        self.probe.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
 
 @pytest.fixture
 def harness():

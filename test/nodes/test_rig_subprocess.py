@@ -18,10 +18,9 @@ rclpy = pytest.importorskip("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import QoSProfile  # noqa: E402
+from ros_graph import RosGraph  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
@@ -124,16 +123,12 @@ def start(installed):
         p.kill()
 
 
-class Probe:
+class Probe(RosGraph):
     """The test side of the graph: subscribers of a rig's outputs, command publishers,
     service and parameter clients."""
 
     def __init__(self, ns=""):
-        self.context = Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node("probe", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__("probe", timeout=TIMEOUT)
         self.rigs = {}
         self.clock = []
         self.node.create_subscription(Clock, "/clock", self.clock.append, QOS)
@@ -154,34 +149,9 @@ class Probe:
         self.rigs[ns] = data
         return data
 
-    def spin_until(self, condition, timeout=TIMEOUT):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-            if condition():
-                return True
-        return False
-
-    def spin_for(self, seconds):
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-
-    def call(self, client, request):
-        assert self.spin_until(client.service_is_ready)
-        future = client.call_async(request)
-        assert self.spin_until(future.done)
-        return future.result()
-
     def set_param(self, data, name, value):
         req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
         return self.call(data["params"], req).results[0]
-
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
 
 @pytest.fixture
 def probe():
