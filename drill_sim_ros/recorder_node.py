@@ -28,13 +28,11 @@ import importlib
 import sys
 from typing import Any
 
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -210,24 +208,9 @@ def _descriptor(kind: int, text: str, *, dynamic: bool = False) -> ParameterDesc
 class RecorderNode(Node):
     """Records topics into a bag; see the module docstring for the parameters."""
 
-    def __init__(
-        self,
-        *,
-        context: rclpy.context.Context | None = None,
-        namespace: str | None = None,
-        cli_args: list[str] | None = None,
-        parameter_overrides: list[Parameter] | None = None,
-        use_global_arguments: bool = True,
-        node_name: str = "recorder",
-    ) -> None:
-        super().__init__(
-            node_name,
-            context=context,
-            namespace=namespace,
-            cli_args=cli_args,
-            parameter_overrides=parameter_overrides,
-            use_global_arguments=use_global_arguments,
-        )
+    def __init__(self, *, node_name: str = "recorder", **node_options: Any) -> None:
+        """``node_options`` go to rclpy's Node (context, namespace, parameter_overrides...)."""
+        super().__init__(node_name, **node_options)
         self.writer: BagWriter | None = None
         try:
             self._setup()

@@ -31,12 +31,10 @@ import threading
 import time
 from typing import Any
 
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 
@@ -82,25 +80,10 @@ class ReplayNode(Node):
     :meth:`start`. :attr:`done` is set when playback ends; :attr:`error` then holds a one-line
     error (or None) and :attr:`published` the number of messages published."""
 
-    def __init__(
-        self,
-        *,
-        context: rclpy.context.Context | None = None,
-        namespace: str | None = None,
-        cli_args: list[str] | None = None,
-        parameter_overrides: list[Parameter] | None = None,
-        use_global_arguments: bool = True,
-        autostart: bool = True,
-        node_name: str = "replay",
-    ) -> None:
-        super().__init__(
-            node_name,
-            context=context,
-            namespace=namespace,
-            cli_args=cli_args,
-            parameter_overrides=parameter_overrides,
-            use_global_arguments=use_global_arguments,
-        )
+    def __init__(self, *, autostart: bool = True, node_name: str = "replay",
+                 **node_options: Any) -> None:
+        """``node_options`` go to rclpy's Node (context, namespace, parameter_overrides...)."""
+        super().__init__(node_name, **node_options)
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self.done = threading.Event()
