@@ -43,6 +43,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
+from . import topics
 from .node_main import one_line, run_node
 from .pacing import (
     LockstepGate,
@@ -52,15 +53,13 @@ from .pacing import (
     TimingStats,
     steps_per_period,
 )
-from .physics import OUTPUT_FIELDS, PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
+from .physics import PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
 
 __all__ = ["COMMAND_QOS", "FLOAT_TOPICS", "OUTPUT_QOS", "RigNode", "main"]
 
-#: Float64 output topics (relative names) and the Outputs field each carries.
-FLOAT_TOPICS = ("bit_speed", "top_drive_speed", "string_torque", "friction_torque",
-                "bit_torque", "motor_torque")
+#: Float64 output topics (relative names), as in offline bags (drill_sim_ros.topics).
+FLOAT_TOPICS = tuple(topics.SCALAR_TOPICS)
 COMMAND_TOPICS = ("cmd_speed", "cmd_torque", "cmd_wob")
-JOINTS = ("top_drive", "bit")
 SSI_WINDOW_S = 10.0
 DIAGNOSTICS_PERIOD_S = 1.0
 #: SCHED_FIFO priority tried for the pacing thread in real-time mode (0 disables).
@@ -74,7 +73,11 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 
-_F = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
+_F = topics.COLUMN
+_FLOAT_COLUMNS = tuple((t, _F[field]) for t, field in topics.SCALAR_TOPICS.items())
+_POSITION = tuple(_F[field] for field in topics.JOINT_POSITION)
+_VELOCITY = tuple(_F[field] for field in topics.JOINT_VELOCITY)
+_EFFORT = tuple(_F[field] for field in topics.JOINT_EFFORT)
 _ROS_TYPES = {
     "double": ParameterType.PARAMETER_DOUBLE,
     "integer": ParameterType.PARAMETER_INTEGER,
@@ -189,7 +192,7 @@ class RigNode(Node):
         self._clock_pub = self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", OUTPUT_QOS)
         self._float_msgs = {t: Float64() for t in FLOAT_TOPICS}
-        self._joint_msg = JointState(name=list(JOINTS))
+        self._joint_msg = JointState(name=list(topics.JOINT_NAMES))
         self._clock_msg = ClockMsg()
         for topic, field in zip(COMMAND_TOPICS, ("speed_setpoint", "torque", "wob"),
                                 strict=True):
@@ -255,9 +258,9 @@ class RigNode(Node):
     # ------------------------------------------------------------------ publishing
     def _publish_row(self, row: Sequence[float]) -> None:
         """Publish one output row (OUTPUT_FIELDS order); call with the lock held."""
-        for topic in FLOAT_TOPICS:
+        for topic, column in _FLOAT_COLUMNS:
             msg = self._float_msgs[topic]
-            msg.data = float(row[_F[topic]])
+            msg.data = float(row[column])
             self._float_pubs[topic].publish(msg)
         stamp = _stamp(row[_F["time"]])
         if self._publish_clock:
@@ -265,9 +268,9 @@ class RigNode(Node):
             self._clock_pub.publish(self._clock_msg)
         js = self._joint_msg
         js.header.stamp = stamp
-        js.position = [float(row[_F["top_drive_angle"]]), float(row[_F["bit_angle"]])]
-        js.velocity = [float(row[_F["top_drive_speed"]]), float(row[_F["bit_speed"]])]
-        js.effort = [float(row[_F["motor_torque"]]), float(row[_F["bit_torque"]])]
+        js.position = [float(row[i]) for i in _POSITION]
+        js.velocity = [float(row[i]) for i in _VELOCITY]
+        js.effort = [float(row[i]) for i in _EFFORT]
         self._joint_pub.publish(js)
         self.published += 1
 
