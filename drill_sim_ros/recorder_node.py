@@ -28,7 +28,7 @@ import importlib
 import sys
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
@@ -45,6 +45,7 @@ from .bag import BagError
 from .bag import qos as bag_qos
 from .bag.writer import BagWriter, default_bag_name
 from .node_main import error, one_line, run_node
+from .node_main import read_only_descriptor as _descriptor
 
 __all__ = [
     "RecorderNode",
@@ -194,15 +195,6 @@ def topic_list(value: Any, name: str) -> list[str]:
         if not items:
             return []
     raise RecorderParameterError(f"parameter {name}: want a list of topic names, got {value!r}")
-
-
-def _descriptor(kind: int, text: str, *, dynamic: bool = False) -> ParameterDescriptor:
-    return ParameterDescriptor(
-        type=ParameterType.PARAMETER_NOT_SET if dynamic else kind,
-        description=text,
-        read_only=True,
-        dynamic_typing=dynamic,
-    )
 
 
 class RecorderNode(Node):

@@ -31,7 +31,7 @@ import threading
 import time
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import ParameterType
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -42,6 +42,7 @@ from .bag import BagError, cdr
 from .bag import qos as bag_qos
 from .bag.reader import BagReader
 from .node_main import error, run_node
+from .node_main import read_only_descriptor as _descriptor
 from .recorder_node import (
     RecorderParameterError,
     import_message_type,
@@ -64,15 +65,6 @@ class ReplayParameterError(RecorderParameterError):
 
 class ReplayError(BagError):
     """The bag cannot be played (missing, corrupt, unknown message type)."""
-
-
-def _descriptor(kind: int, text: str, *, dynamic: bool = False) -> ParameterDescriptor:
-    return ParameterDescriptor(
-        type=ParameterType.PARAMETER_NOT_SET if dynamic else kind,
-        description=text,
-        read_only=True,
-        dynamic_typing=dynamic,
-    )
 
 
 class ReplayNode(Node):

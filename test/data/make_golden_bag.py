@@ -28,18 +28,11 @@ from std_msgs.msg import Float64
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent.parent))
 
+from drill_sim_ros import topics  # noqa: E402
 from drill_sim_ros.recorder_node import RecorderNode  # noqa: E402
 from drill_sim_ros.rig_node import RigNode  # noqa: E402
 
-OUTPUTS = [
-    "/bit_speed",
-    "/top_drive_speed",
-    "/string_torque",
-    "/friction_torque",
-    "/bit_torque",
-    "/motor_torque",
-    "/joint_states",
-]
+OUTPUTS = ["/" + name for name in topics.SCALAR_TOPICS] + ["/joint_states"]
 TOPICS = ["/cmd_speed", *OUTPUTS]
 PERIOD_NS = 10_000_000
 

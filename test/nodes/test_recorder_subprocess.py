@@ -19,6 +19,7 @@ from rclpy.qos import QoSProfile  # noqa: E402
 from ros_graph import RosGraph  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
+from drill_sim_ros import topics  # noqa: E402
 from drill_sim_ros.bag import api, cdr  # noqa: E402
 from drill_sim_ros.bag.reader import BagReader  # noqa: E402
 
@@ -146,14 +147,7 @@ rig:
     lockstep: true
     publish_clock: true
 """
-OUTPUTS = (
-    "/bit_speed",
-    "/top_drive_speed",
-    "/string_torque",
-    "/friction_torque",
-    "/bit_torque",
-    "/motor_torque",
-)
+OUTPUTS = tuple("/" + name for name in topics.SCALAR_TOPICS)
 
 
 @pytest.mark.skipif(not RIG.exists(), reason="rig not installed")

@@ -18,19 +18,13 @@ from rclpy.qos import QoSProfile  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
+from drill_sim_ros import topics  # noqa: E402
 from drill_sim_ros.bag import cdr  # noqa: E402
 from drill_sim_ros.bag.reader import BagReader  # noqa: E402
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 GOLDEN = DATA / "golden_lockstep"
-FLOATS = (
-    "/bit_speed",
-    "/top_drive_speed",
-    "/string_torque",
-    "/friction_torque",
-    "/bit_torque",
-    "/motor_torque",
-)
+FLOATS = tuple("/" + name for name in topics.SCALAR_TOPICS)
 TIMEOUT = 120.0
 
 rig_node = pytest.importorskip("drill_sim_ros.rig_node")
