@@ -161,14 +161,8 @@ _Dumper.add_representer(str, _represent_str)
 
 
 def dump_yaml(data: Any) -> str:
-    return yaml.dump(
-        data,
-        Dumper=_Dumper,
-        default_flow_style=False,
-        sort_keys=False,
-        allow_unicode=True,
-        width=4096,
-    )
+    """metadata.yaml text: qos.yaml_dump with rosbag2's ``~`` and ``""`` scalars."""
+    return qos_mod.yaml_dump(data, dumper=_Dumper)
 
 
 def dump_metadata(inner: Mapping[str, Any], *, top_key: bool = True) -> str:

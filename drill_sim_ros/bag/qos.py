@@ -221,11 +221,12 @@ class _NoAliasDumper(yaml.SafeDumper):
         return super().increase_indent(flow, False)
 
 
-def yaml_dump(data: Any) -> str:
-    """YAML in block style, keys in insertion order, no aliases."""
+def yaml_dump(data: Any, dumper: type[yaml.SafeDumper] = _NoAliasDumper) -> str:
+    """YAML in block style, keys in insertion order, no aliases (``dumper``: a subclass of
+    ``_NoAliasDumper`` with more representers)."""
     return yaml.dump(
         data,
-        Dumper=_NoAliasDumper,
+        Dumper=dumper,
         default_flow_style=False,
         sort_keys=False,
         allow_unicode=True,
