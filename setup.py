@@ -26,10 +26,10 @@ setup(
     entry_points={
         "console_scripts": [
             "drill-sim = drill_sim_ros.cli:main",
-            "rig = drill_sim_ros.rig_node:main",
-            "controller = drill_sim_ros.controller_node:main",
-            "recorder = drill_sim_ros.recorder_node:main",
-            "replay = drill_sim_ros.replay_node:main",
+            "rig = drill_sim_ros.nodes.rig:main",
+            "controller = drill_sim_ros.nodes.controller:main",
+            "recorder = drill_sim_ros.nodes.recorder:main",
+            "replay = drill_sim_ros.nodes.replay:main",
         ],
     },
 )

@@ -51,7 +51,7 @@ QOS = QoSProfile(depth=1000)
 
 def rig_command() -> list[str]:
     exe = Path(sys.executable).parent / "rig"
-    return [str(exe)] if exe.exists() else [sys.executable, "-m", "drill_sim_ros.rig_node"]
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "drill_sim_ros.nodes.rig"]
 
 
 class Rig:

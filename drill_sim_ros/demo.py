@@ -47,8 +47,8 @@ WINDOW_S = 30.0
 RECORDED = ("/bit_speed", "/top_drive_speed", "/string_torque", "/friction_torque",
             "/bit_torque", "/motor_torque", "/joint_states", "/cmd_speed")
 FIGURE = "stick_slip_demo.png"
-RIG, CONTROLLER, RECORDER = ("drill_sim_ros.rig_node", "drill_sim_ros.controller_node",
-                             "drill_sim_ros.recorder_node")  # the three processes' modules
+RIG, CONTROLLER, RECORDER = ("drill_sim_ros.nodes.rig", "drill_sim_ros.nodes.controller",
+                             "drill_sim_ros.nodes.recorder")  # the three processes' modules
 
 
 def _config_path() -> Path:

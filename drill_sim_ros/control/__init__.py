@@ -9,8 +9,8 @@
 from .controller import (
     CONTROLLER_PARAMETERS,
     MODES,
+    PARAMS,
     Controller,
-    ControllerParam,
     RampLimiter,
     Settings,
 )
@@ -27,7 +27,7 @@ from .laws import (
 from .loop import closed_loop
 
 __all__ = [
-    "CONTROLLER_PARAMETERS", "MODES", "ConstantSpeed", "Controller", "ControllerParam",
+    "CONTROLLER_PARAMETERS", "MODES", "PARAMS", "ConstantSpeed", "Controller",
     "HighPass", "Measurements", "ProfileSpeed", "RampLimiter", "Settings", "SoftTorque",
     "SpeedProfile", "TorqueEstimator", "ZTorque", "closed_loop",
 ]

@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from ..paramspec import ParamSpec, validate
 from .laws import (
     ConstantSpeed,
     Measurements,
@@ -24,90 +25,58 @@ from .laws import (
     check_profile,
 )
 
-__all__ = ["CONTROLLER_PARAMETERS", "MODES", "Controller", "ControllerParam", "RampLimiter",
-           "Settings"]
+__all__ = ["CONTROLLER_PARAMETERS", "MODES", "PARAMS", "Controller", "RampLimiter", "Settings"]
 
 MODES = ("constant", "profile", "ztorque", "softtorque")
 PAPER_IMPEDANCE = 409.4  # N·m·s/rad, sqrt(C·J2) = sqrt(432 · 388)
 PAPER_MODE_HZ = 0.168  # Hz, sqrt(C/J2)/(2π): the paper case's first torsional mode
 
 
-@dataclass(frozen=True)
-class ControllerParam:
-    """One parameter of the controller: ``kind`` is double, string or double_array."""
-
-    name: str
-    kind: str
-    default: Any
-    unit: str
-    description: str
-    low: float | None = None  # inclusive bounds (doubles)
-    high: float | None = None
-    choices: tuple[str, ...] = ()
+def _p(*args: Any, **kw: Any) -> ParamSpec:
+    return ParamSpec(*args, scope="controller", **kw)
 
 
-CONTROLLER_PARAMETERS: tuple[ControllerParam, ...] = (
-    ControllerParam("mode", "string", "constant", "",
+CONTROLLER_PARAMETERS: tuple[ParamSpec, ...] = (
+    _p("mode", "string", "constant", "",
                     "control law: constant, profile, ztorque or softtorque", choices=MODES),
-    ControllerParam("setpoint", "double", 50.0, "rad/s",
+    _p("setpoint", "double", 50.0, "rad/s",
                     "top-drive speed setpoint (constant, ztorque, softtorque)", -1000.0, 1000.0),
-    ControllerParam("control_rate_hz", "double", 100.0, "Hz",
+    _p("control_rate_hz", "double", 100.0, "Hz",
                     "rate of cmd_speed on the node's clock (sim or wall time)", 0.1, 1000.0),
-    ControllerParam("max_acceleration", "double", 10.0, "rad/s^2",
+    _p("max_acceleration", "double", 10.0, "rad/s^2",
                     "ramp limit on the setpoint / profile and on mode changes", 0.001, 1.0e6),
-    ControllerParam("min_speed", "double", 0.0, "rad/s", "lowest speed command", -1000.0,
+    _p("min_speed", "double", 0.0, "rad/s", "lowest speed command", -1000.0,
                     1000.0),
-    ControllerParam("max_speed", "double", 100.0, "rad/s",
+    _p("max_speed", "double", 100.0, "rad/s",
                     "highest speed command (keep <= the rig's drive.max_speed)", -1000.0,
                     1000.0),
-    ControllerParam("impedance", "double", PAPER_IMPEDANCE, "N*m*s/rad",
+    _p("impedance", "double", PAPER_IMPEDANCE, "N*m*s/rad",
                     "ztorque: characteristic torsional impedance Z", 1.0, 1.0e7),
-    ControllerParam("ztorque.gain", "double", 1.0, "",
+    _p("ztorque.gain", "double", 1.0, "",
                     "ztorque: gain k on the torque correction (1 = matched)", 0.0, 10.0),
-    ControllerParam("ztorque.highpass_time_constant", "double", 5.0, "s",
+    _p("ztorque.highpass_time_constant", "double", 5.0, "s",
                     "ztorque: time constant T of the torque high-pass", 0.05, 1000.0),
-    ControllerParam("softtorque.kp", "double", 4.0 * PAPER_IMPEDANCE, "N*m*s/rad",
+    _p("softtorque.kp", "double", 4.0 * PAPER_IMPEDANCE, "N*m*s/rad",
                     "softtorque: proportional gain K_p (about 4 Z)", 1.0, 1.0e8),
-    ControllerParam("softtorque.frequency", "double", PAPER_MODE_HZ, "Hz",
+    _p("softtorque.frequency", "double", PAPER_MODE_HZ, "Hz",
                     "softtorque: tuned frequency f, K_i = (2 pi f)^2 J", 0.001, 10.0),
-    ControllerParam("softtorque.inertia", "double", 2900.0, "kg*m^2",
+    _p("softtorque.inertia", "double", 2900.0, "kg*m^2",
                     "softtorque: inertia J of the virtual top drive", 1.0, 1.0e6),
-    ControllerParam("torque_source", "string", "string_torque", "",
+    _p("torque_source", "string", "string_torque", "",
                     "surface torque from string_torque or motor_torque (M - J dw/dt)",
                     choices=TorqueEstimator.SOURCES),
-    ControllerParam("motor_torque_inertia", "double", 2900.0, "kg*m^2",
+    _p("motor_torque_inertia", "double", 2900.0, "kg*m^2",
                     "torque_source motor_torque: J subtracted as J dw/dt (0 if the reported "
                     "motor torque has no inertial part)", 0.0, 1.0e6),
-    ControllerParam("profile.times", "double_array", [0.0, 30.0], "s",
+    _p("profile.times", "double_array", [0.0, 30.0], "s",
                     "profile: point times after entering profile mode, increasing"),
-    ControllerParam("profile.speeds", "double_array", [0.0, 50.0], "rad/s",
+    _p("profile.speeds", "double_array", [0.0, 50.0], "rad/s",
                     "profile: speed at each point, linear ramps between (clipped to the limits)"),
-    ControllerParam("profile.damping", "string", "none", "",
+    _p("profile.damping", "string", "none", "",
                     "profile: damping law on top of the schedule: none, ztorque, softtorque",
                     choices=("none", "ztorque", "softtorque")),
 )
-PARAMS: dict[str, ControllerParam] = {p.name: p for p in CONTROLLER_PARAMETERS}
-
-
-def _check(p: ControllerParam, value: Any) -> Any:
-    if p.kind == "double":
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{p.name}: expected a number ({p.unit or 'no unit'}), got "
-                             f"{value!r}")
-        value = float(value)
-        if not math.isfinite(value):
-            raise ValueError(f"{p.name}: must be finite, got {value}")
-        if (p.low is not None and value < p.low) or (p.high is not None and value > p.high):
-            raise ValueError(f"{p.name}: {value:g} {p.unit} is outside [{p.low:g}, {p.high:g}]")
-        return value
-    if p.kind == "string":
-        if not isinstance(value, str) or (p.choices and value not in p.choices):
-            raise ValueError(f"{p.name}: must be one of {', '.join(p.choices)}, got {value!r}")
-        return value
-    if not isinstance(value, (list, tuple)) or any(
-            isinstance(x, bool) or not isinstance(x, (int, float)) for x in value):
-        raise ValueError(f"{p.name}: expected a list of numbers, got {value!r}")
-    return [float(x) for x in value]
+PARAMS: dict[str, ParamSpec] = {p.name: p for p in CONTROLLER_PARAMETERS}
 
 
 @dataclass(frozen=True)
@@ -119,14 +88,11 @@ class Settings:
     @classmethod
     def from_values(cls, values: Mapping[str, Any] | None = None,
                     base: Settings | None = None) -> Settings:
-        """Defaults (or ``base``) overridden by ``values``; ValueError says what is wrong."""
+        """Defaults (or ``base``) overridden by ``values``; ConfigError (a ValueError) says
+        what is wrong."""
         merged = dict(base.values) if base else {p.name: p.default for p in
                                                  CONTROLLER_PARAMETERS}
-        for name, value in (values or {}).items():
-            p = PARAMS.get(name)
-            if p is None:
-                raise ValueError(f"{name}: unknown controller parameter")
-            merged[name] = _check(p, value)
+        merged.update(validate(PARAMS, values or {}))
         v = merged
         lo, hi = v["min_speed"], v["max_speed"]
         if lo >= hi:

@@ -7,11 +7,11 @@ file at all the defaults are the paper's case (Table 1 text values, top drive at
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..paramspec import INF, ParamSpec, validate
 from .chain import Chain, chain_from_geometry, chain_from_lumped
 from .drive import DRIVE_MODES, DriveParams
 from .errors import ConfigError
@@ -20,27 +20,9 @@ from .friction import FrictionParams
 __all__ = ["PARAMETERS", "SPECS", "ConfigError", "ParamSpec", "RigConfig", "validate_values"]
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """One parameter: ``kind`` is double, integer, bool, string or double_array."""
-
-    name: str
-    kind: str
-    default: Any
-    unit: str
-    description: str
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] = ()
-    structural: bool = False  # fixed while running: applied by ~/reset only
-    scope: str = "physics"  # "physics": in RigConfig; "node": the rig node's own
-
-
 def _p(*args: Any, **kw: Any) -> ParamSpec:
     return ParamSpec(*args, **kw)
 
-
-INF = math.inf
 
 PARAMETERS: tuple[ParamSpec, ...] = (
     _p("rate_hz", "double", 1000.0, "Hz", "physics step rate (step size 1/rate_hz)",
@@ -115,7 +97,7 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     _p("real_time_factor", "double", 1.0, "", "sim time per wall time; 0 = as fast as possible",
        0.0, 1000.0, scope="node"),
     _p("lockstep", "bool", False, "", "advance one publish period per command message",
-       scope="node", structural=True),
+       scope="node", structural=True, read_only=True),
     _p("publish_clock", "bool", True, "", "publish /clock with sim time", scope="node"),
     _p("use_sim_time", "bool", False, "", "rclpy's; the rig is the clock source",
        scope="node"),
@@ -126,56 +108,9 @@ _GEOMETRY = [s.name for s in PARAMETERS if s.name.startswith("string.") and s.ki
              and s.name != "string.model"]
 
 
-def _coerce(spec: ParamSpec, value: Any) -> Any:
-    """Check one value's type, finiteness and range; return it in its canonical type."""
-    name = spec.name
-    if spec.kind == "double":
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(name, f"expected a number ({spec.unit or 'no unit'}), "
-                                    f"got {type(value).__name__} {value!r}")
-        value = float(value)
-        if not math.isfinite(value):
-            raise ConfigError(name, f"must be finite, got {value}")
-    elif spec.kind == "integer":
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(name, f"expected an integer, got {type(value).__name__} {value!r}")
-    elif spec.kind == "bool":
-        if not isinstance(value, bool):
-            raise ConfigError(name, f"expected true or false, got {value!r}")
-        return value
-    elif spec.kind == "string":
-        if not isinstance(value, str):
-            raise ConfigError(name, f"expected a string, got {value!r}")
-        if spec.choices and value not in spec.choices:
-            raise ConfigError(name, f"must be one of {', '.join(spec.choices)}, got {value!r}")
-        return value
-    elif spec.kind == "double_array":
-        if not isinstance(value, (list, tuple)) or not value:
-            raise ConfigError(name, f"expected a non-empty list of numbers, got {value!r}")
-        out = []
-        for item in value:
-            if isinstance(item, bool) or not isinstance(item, (int, float)):
-                raise ConfigError(name, f"expected numbers, got {item!r}")
-            if not math.isfinite(item):
-                raise ConfigError(name, f"values must be finite, got {item}")
-            out.append(float(item))
-        return out
-    if spec.low is not None and value < spec.low:
-        raise ConfigError(name, f"must be >= {spec.low:g}, got {value:g}")
-    if spec.high is not None and value > spec.high:
-        raise ConfigError(name, f"must be <= {spec.high:g}, got {value:g}")
-    return value
-
-
 def validate_values(values: Mapping[str, Any]) -> dict[str, Any]:
     """Type- and range-check named values; unknown names are errors. Returns coerced copies."""
-    out = {}
-    for name, value in values.items():
-        spec = SPECS.get(name)
-        if spec is None:
-            raise ConfigError(name, "unknown parameter")
-        out[name] = _coerce(spec, value)
-    return out
+    return validate(SPECS, values)
 
 
 @dataclass(frozen=True)

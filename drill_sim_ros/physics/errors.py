@@ -1,9 +1,5 @@
-"""The physics core's one exception type."""
+"""The physics core's one exception type: a bad parameter (see :mod:`drill_sim_ros.paramspec`)."""
 
+from ..paramspec import ConfigError
 
-class ConfigError(ValueError):
-    """A bad parameter; ``str()`` is one line naming it, ``.name`` is the parameter."""
-
-    def __init__(self, name: str, message: str) -> None:
-        super().__init__(f"{name}: {message}")
-        self.name = name
+__all__ = ["ConfigError"]

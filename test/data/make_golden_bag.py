@@ -29,8 +29,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent.parent))
 
 from drill_sim_ros import topics  # noqa: E402
-from drill_sim_ros.recorder_node import RecorderNode  # noqa: E402
-from drill_sim_ros.rig_node import RigNode  # noqa: E402
+from drill_sim_ros.nodes.recorder import RecorderNode  # noqa: E402
+from drill_sim_ros.nodes.rig import RigNode  # noqa: E402
 
 OUTPUTS = ["/" + name for name in topics.SCALAR_TOPICS] + ["/joint_states"]
 TOPICS = ["/cmd_speed", *OUTPUTS]

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
-if importlib.util.find_spec("drill_sim_ros.rig_node") is None:
+if importlib.util.find_spec("drill_sim_ros.nodes.rig") is None:
     pytest.skip("the rig node is not there yet", allow_module_level=True)
 
 from rclpy.context import Context  # noqa: E402
@@ -52,8 +52,8 @@ def run_closed_loop(mode, **params):
     ctl_args = ["-p", "use_sim_time:=true", "-p", f"mode:={mode}"]
     for name, value in params.items():
         ctl_args += ["-p", f"{name}:={value}"]
-    procs = [_start("drill_sim_ros.controller_node", *ctl_args)]
-    procs.append(_start("drill_sim_ros.rig_node", "-r", "__node:=rig", "--params-file",
+    procs = [_start("drill_sim_ros.nodes.controller", *ctl_args)]
+    procs.append(_start("drill_sim_ros.nodes.rig", "-r", "__node:=rig", "--params-file",
                         str(PAPER), "-p", f"real_time_factor:={RTF}"))
     context = Context()
     rclpy.init(context=context)

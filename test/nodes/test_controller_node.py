@@ -11,7 +11,7 @@ from ros_graph import RosGraph  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
-from drill_sim_ros.controller_node import ControllerNode  # noqa: E402
+from drill_sim_ros.nodes.controller import ControllerNode  # noqa: E402
 
 
 class Harness(RosGraph):

@@ -18,12 +18,8 @@ from std_msgs.msg import Float64, String  # noqa: E402
 
 from drill_sim_ros.bag import BagError, cdr, qos  # noqa: E402
 from drill_sim_ros.bag.reader import BagReader  # noqa: E402
-from drill_sim_ros.recorder_node import (  # noqa: E402
-    RecorderNode,
-    RecorderParameterError,
-    profile_from_qos,
-    qos_from_profile,
-)
+from drill_sim_ros.nodes.qos import profile_from_qos, qos_from_profile  # noqa: E402
+from drill_sim_ros.nodes.recorder import RecorderNode, RecorderParameterError  # noqa: E402
 
 
 class Graph(RosGraph):

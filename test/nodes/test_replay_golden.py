@@ -27,8 +27,8 @@ GOLDEN = DATA / "golden_lockstep"
 FLOATS = tuple("/" + name for name in topics.SCALAR_TOPICS)
 TIMEOUT = 120.0
 
-rig_node = pytest.importorskip("drill_sim_ros.rig_node")
-from drill_sim_ros.replay_node import ReplayNode  # noqa: E402
+rig_node = pytest.importorskip("drill_sim_ros.nodes.rig")
+from drill_sim_ros.nodes.replay import ReplayNode  # noqa: E402
 
 
 def _golden():

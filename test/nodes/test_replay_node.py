@@ -18,7 +18,7 @@ from std_msgs.msg import Float64, String  # noqa: E402
 
 from drill_sim_ros.bag import cdr, qos  # noqa: E402
 from drill_sim_ros.bag.writer import BagWriter  # noqa: E402
-from drill_sim_ros.replay_node import (  # noqa: E402
+from drill_sim_ros.nodes.replay import (  # noqa: E402
     ReplayError,
     ReplayNode,
     ReplayParameterError,

@@ -18,6 +18,7 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 from std_srvs.srv import SetBool, Trigger  # noqa: E402
 
+from drill_sim_ros.nodes.rig import FLOAT_TOPICS, RigNode  # noqa: E402
 from drill_sim_ros.physics import (  # noqa: E402
     OUTPUT_FIELDS,
     SPECS,
@@ -26,7 +27,6 @@ from drill_sim_ros.physics import (  # noqa: E402
     RigConfig,
     RigModel,
 )
-from drill_sim_ros.rig_node import FLOAT_TOPICS, RigNode  # noqa: E402
 
 F = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
 QOS = QoSProfile(depth=1000)

@@ -21,45 +21,29 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Float64
 
-from .control import CONTROLLER_PARAMETERS, Controller, Measurements, Settings
-from .control.controller import PARAMS, ControllerParam
-from .node_main import run_node
+from ..control import CONTROLLER_PARAMETERS, PARAMS, Controller, Measurements, Settings
+from .main import run_node
+from .params import descriptor
 
 __all__ = ["ControllerNode", "main"]
 
-_TYPES = {
-    "double": Parameter.Type.DOUBLE,
-    "string": Parameter.Type.STRING,
-    "double_array": Parameter.Type.DOUBLE_ARRAY,
-}
 MEASURED = ("string_torque", "top_drive_speed", "motor_torque")
-
-
-def _descriptor(p: ControllerParam) -> ParameterDescriptor:
-    unit = f" [{p.unit}]" if p.unit else ""
-    d = ParameterDescriptor(name=p.name, type=_TYPES[p.kind].value,
-                            description=f"{p.description}{unit}")
-    if p.kind == "double" and p.low is not None and p.high is not None:
-        d.floating_point_range = [FloatingPointRange(from_value=p.low, to_value=p.high,
-                                                     step=0.0)]
-    if p.choices:
-        d.additional_constraints = "one of: " + ", ".join(p.choices)
-    return d
 
 
 class ControllerNode(Node):
     """Subscribes surface measurements, publishes ``cmd_speed`` from the active law."""
 
-    def __init__(self, node_name: str = "controller", **kwargs: Any) -> None:
-        super().__init__(node_name, **kwargs)
+    def __init__(self, *, node_name: str = "controller", **node_options: Any) -> None:
+        """``node_options`` go to rclpy's Node (context, namespace, parameter_overrides...)."""
+        super().__init__(node_name, **node_options)
         for p in CONTROLLER_PARAMETERS:
-            self.declare_parameter(p.name, p.default, _descriptor(p))
+            self.declare_parameter(p.name, p.default, descriptor(p))
         values = {p.name: self.get_parameter(p.name).value for p in CONTROLLER_PARAMETERS}
         self.settings = Settings.from_values(values)  # ValueError: bad start-up parameters
         self.controller = Controller(self.settings)

@@ -23,14 +23,9 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
     SetParametersResult,
 )
 from rclpy.clock import Clock, ClockType
@@ -43,9 +38,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
-from . import topics
-from .node_main import one_line, run_node
-from .pacing import (
+from .. import topics
+from ..pacing import (
     LockstepGate,
     RealTimePacer,
     RejectCounter,
@@ -53,7 +47,9 @@ from .pacing import (
     TimingStats,
     steps_per_period,
 )
-from .physics import PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
+from ..physics import PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
+from .main import one_line, run_node
+from .params import descriptor, plain
 
 __all__ = ["COMMAND_QOS", "FLOAT_TOPICS", "OUTPUT_QOS", "RigNode", "main"]
 
@@ -78,52 +74,9 @@ _FLOAT_COLUMNS = tuple((t, _F[field]) for t, field in topics.SCALAR_TOPICS.items
 _POSITION = tuple(_F[field] for field in topics.JOINT_POSITION)
 _VELOCITY = tuple(_F[field] for field in topics.JOINT_VELOCITY)
 _EFFORT = tuple(_F[field] for field in topics.JOINT_EFFORT)
-_ROS_TYPES = {
-    "double": ParameterType.PARAMETER_DOUBLE,
-    "integer": ParameterType.PARAMETER_INTEGER,
-    "bool": ParameterType.PARAMETER_BOOL,
-    "string": ParameterType.PARAMETER_STRING,
-    "double_array": ParameterType.PARAMETER_DOUBLE_ARRAY,
-}
-_READ_ONLY = {"lockstep"}  # the node's mode; fixed for its lifetime
 _RCLPY_OWNED = {"use_sim_time"}  # declared by rclpy itself
 _AS_COMMAND = {"drive.speed_setpoint": "speed_setpoint", "drive.torque": "torque",
                "friction.wob": "wob"}
-
-
-def descriptor_for(spec: Any) -> ParameterDescriptor:
-    """A ParameterDescriptor from a physics ParamSpec: type, description with unit, range."""
-    text = spec.description
-    if spec.unit:
-        text += f" [{spec.unit}]"
-    if spec.name in _READ_ONLY:
-        text += " (read-only)"
-    elif spec.structural:
-        text += " (structural: a new value is applied on ~/reset)"
-    desc = ParameterDescriptor(name=spec.name, type=_ROS_TYPES[spec.kind], description=text,
-                               read_only=spec.name in _READ_ONLY)
-    if spec.choices:
-        desc.additional_constraints = "one of: " + ", ".join(spec.choices)
-    finite = (spec.low is not None and spec.high is not None
-              and math.isfinite(spec.low) and math.isfinite(spec.high))
-    if finite and spec.kind == "double":
-        desc.floating_point_range = [FloatingPointRange(
-            from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
-    elif finite and spec.kind == "integer":
-        desc.integer_range = [IntegerRange(
-            from_value=int(spec.low), to_value=int(spec.high), step=1)]
-    elif spec.low is not None and math.isfinite(spec.low):
-        desc.additional_constraints = f">= {spec.low:g}"
-    return desc
-
-
-def _plain(value: Any) -> Any:
-    """A parameter value as plain Python (arrays as lists)."""
-    if isinstance(value, (str, bytes, bool, int, float)) or value is None:
-        return value
-    if isinstance(value, Sequence) or hasattr(value, "tolist"):
-        return list(value)
-    return value
 
 
 def _stamp(seconds: float) -> Time:
@@ -135,13 +88,10 @@ def _stamp(seconds: float) -> Time:
 class RigNode(Node):
     """The simulated rig. Raises ConfigError (after cleaning up) for bad parameters."""
 
-    def __init__(self, *, context: rclpy.context.Context | None = None,
-                 namespace: str | None = None, cli_args: list[str] | None = None,
-                 parameter_overrides: list[Parameter] | None = None,
-                 use_global_arguments: bool = True) -> None:
-        super().__init__("rig", context=context, namespace=namespace, cli_args=cli_args,
-                         parameter_overrides=parameter_overrides,
-                         use_global_arguments=use_global_arguments)
+    def __init__(self, *, node_name: str = "rig", **node_options: Any) -> None:
+        """``node_options`` go to rclpy's Node (context, namespace, parameter_overrides...)."""
+        node_options.setdefault("automatically_declare_parameters_from_overrides", True)
+        super().__init__(node_name, **node_options)
         try:
             self._setup()
         except BaseException:
@@ -151,13 +101,20 @@ class RigNode(Node):
 
     # ------------------------------------------------------------------ set-up
     def _setup(self) -> None:
-        overrides = {name: _plain(p.value)
-                     for name, p in getattr(self, "_parameter_overrides", {}).items()}
-        cfg = RigConfig.from_params(overrides)  # ConfigError names the parameter
+        # The overrides (files, -p, parameter_overrides) arrive auto-declared with whatever
+        # type they were given; validate them as a whole (an unknown name is an error), then
+        # declare each parameter anew with its descriptor.
+        given = {}
+        for name in self.list_parameters([], 0).names:
+            if name in _RCLPY_OWNED or self.describe_parameter(name).read_only:
+                continue  # rclpy's own
+            given[name] = plain(self.get_parameter(name).value)
+            self.undeclare_parameter(name)
+        cfg = RigConfig.from_params(given)  # ConfigError names the parameter
         for spec in PARAMETERS:
             if spec.name in _RCLPY_OWNED and self.has_parameter(spec.name):
                 continue
-            self.declare_parameter(spec.name, cfg.values[spec.name], descriptor_for(spec),
+            self.declare_parameter(spec.name, cfg.values[spec.name], descriptor(spec),
                                    ignore_override=True)
         self._lock = threading.RLock()
         self._cond = threading.Condition(self._lock)
@@ -451,7 +408,7 @@ class RigNode(Node):
 
     # ------------------------------------------------------------------ parameters
     def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
-        updates = {p.name: _plain(p.value) for p in params
+        updates = {p.name: plain(p.value) for p in params
                    if p.name in SPECS and p.name not in _RCLPY_OWNED}
         if not updates:
             return SetParametersResult(successful=True)

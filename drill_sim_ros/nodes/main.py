@@ -14,7 +14,6 @@ import sys
 from collections.abc import Callable, Sequence
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -26,14 +25,6 @@ def one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
 
-def read_only_descriptor(kind: int, text: str, *, dynamic: bool = False) -> ParameterDescriptor:
-    """A read-only parameter of ROS type ``kind`` (any type when ``dynamic``)."""
-    return ParameterDescriptor(
-        type=ParameterType.PARAMETER_NOT_SET if dynamic else kind,
-        description=text,
-        read_only=True,
-        dynamic_typing=dynamic,
-    )
 
 
 def error(prog: str, message: str) -> None:

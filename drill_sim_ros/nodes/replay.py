@@ -38,17 +38,13 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from .bag import BagError, cdr
-from .bag import qos as bag_qos
-from .bag.reader import BagReader
-from .node_main import error, run_node
-from .node_main import read_only_descriptor as _descriptor
-from .recorder_node import (
-    RecorderParameterError,
-    import_message_type,
-    qos_from_profile,
-    topic_list,
-)
+from ..bag import BagError, cdr
+from ..bag import qos as bag_qos
+from ..bag.reader import BagReader
+from .main import error, run_node
+from .params import NodeParameterError
+from .params import read_only_descriptor as _descriptor
+from .qos import import_message_type, qos_from_profile, topic_list
 
 __all__ = ["ReplayError", "ReplayNode", "ReplayParameterError", "main"]
 
@@ -59,7 +55,7 @@ ACK_TIMEOUT_S = 2.0
 MATCH_SETTLE_S = 0.3
 
 
-class ReplayParameterError(RecorderParameterError):
+class ReplayParameterError(NodeParameterError):
     """A parameter has a wrong type or value (one-line message naming it)."""
 
 
@@ -126,7 +122,7 @@ class ReplayNode(Node):
             raise ReplayParameterError("parameter wait_for_subscribers: want >= 0")
         try:
             wanted = topic_list(self.get_parameter("topics").value, "topics")
-        except RecorderParameterError as exc:
+        except NodeParameterError as exc:
             raise ReplayParameterError(str(exc)) from None
         self.wanted = {self.resolve_topic_name(t) for t in wanted} if wanted else None
 

@@ -24,38 +24,23 @@ metadata.yaml). All the bag work is in :mod:`drill_sim_ros.bag`.
 from __future__ import annotations
 
 import contextlib
-import importlib
 import sys
 from typing import Any
 
 from rcl_interfaces.msg import ParameterType
 from rclpy.clock import Clock, ClockType
-from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import (
-    DurabilityPolicy,
-    HistoryPolicy,
-    LivelinessPolicy,
-    QoSProfile,
-    ReliabilityPolicy,
-)
 
-from .bag import BagError
-from .bag import qos as bag_qos
-from .bag.writer import BagWriter, default_bag_name
-from .node_main import error, one_line, run_node
-from .node_main import read_only_descriptor as _descriptor
+from ..bag import BagError
+from ..bag import qos as bag_qos
+from ..bag.writer import BagWriter, default_bag_name
+from .main import error, one_line, run_node
+from .params import NodeParameterError
+from .params import read_only_descriptor as _descriptor
+from .qos import import_message_type, profile_from_qos, qos_from_profile, topic_list
 
-__all__ = [
-    "RecorderNode",
-    "RecorderParameterError",
-    "import_message_type",
-    "main",
-    "profile_from_qos",
-    "qos_from_profile",
-    "topic_list",
-]
+__all__ = ["RecorderNode", "RecorderParameterError", "main"]
 
 DISCOVERY_PERIOD_S = 0.1
 FLUSH_CHECK_PERIOD_S = 0.25
@@ -67,93 +52,8 @@ DRAIN_LIMIT = 2000
 NS_PER_S = 1_000_000_000
 
 
-class RecorderParameterError(ValueError):
+class RecorderParameterError(NodeParameterError):
     """A parameter has a wrong type or value (one-line message naming it)."""
-
-
-# ---------------------------------------------------------------------------- QoS glue
-
-
-def profile_from_qos(profile: QoSProfile) -> dict[str, Any]:
-    """rclpy QoSProfile (e.g. a discovered publisher's) -> rosbag2 v9 profile dict."""
-
-    def ns(duration: Duration) -> int:
-        return int(duration.nanoseconds)
-
-    return bag_qos.make_profile(
-        history=int(profile.history),
-        depth=int(profile.depth),
-        reliability=int(profile.reliability),
-        durability=int(profile.durability),
-        deadline=ns(profile.deadline),
-        lifespan=ns(profile.lifespan),
-        liveliness=int(profile.liveliness),
-        liveliness_lease_duration=ns(profile.liveliness_lease_duration),
-        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions),
-    )
-
-
-_HISTORY = {
-    "system_default": HistoryPolicy.SYSTEM_DEFAULT,
-    "keep_last": HistoryPolicy.KEEP_LAST,
-    "keep_all": HistoryPolicy.KEEP_ALL,
-}
-_RELIABILITY = {
-    "system_default": ReliabilityPolicy.SYSTEM_DEFAULT,
-    "reliable": ReliabilityPolicy.RELIABLE,
-    "best_effort": ReliabilityPolicy.BEST_EFFORT,
-    "best_available": getattr(ReliabilityPolicy, "BEST_AVAILABLE", ReliabilityPolicy.RELIABLE),
-}
-_DURABILITY = {
-    "system_default": DurabilityPolicy.SYSTEM_DEFAULT,
-    "transient_local": DurabilityPolicy.TRANSIENT_LOCAL,
-    "volatile": DurabilityPolicy.VOLATILE,
-    "best_available": getattr(DurabilityPolicy, "BEST_AVAILABLE", DurabilityPolicy.VOLATILE),
-}
-_LIVELINESS = {
-    "system_default": LivelinessPolicy.SYSTEM_DEFAULT,
-    "automatic": LivelinessPolicy.AUTOMATIC,
-    "manual_by_topic": LivelinessPolicy.MANUAL_BY_TOPIC,
-    "best_available": getattr(LivelinessPolicy, "BEST_AVAILABLE", LivelinessPolicy.AUTOMATIC),
-}
-_INT64_MAX = 2**63 - 1
-
-
-def _duration(value: dict[str, int]) -> Duration:
-    ns = bag_qos.duration_ns(value)
-    if ns >= _INT64_MAX:
-        return Duration(nanoseconds=_INT64_MAX)  # rmw's "infinite"
-    return Duration(nanoseconds=ns)
-
-
-def qos_from_profile(profile: dict[str, Any], *, depth: int | None = None) -> QoSProfile:
-    """rosbag2 v9 profile dict -> rclpy QoSProfile ("unknown" policies -> system default)."""
-    p = bag_qos.normalize_profile(profile)
-    history = _HISTORY.get(p["history"], HistoryPolicy.KEEP_LAST)
-    return QoSProfile(
-        history=history,
-        depth=depth if depth is not None else max(1, p["depth"]),
-        reliability=_RELIABILITY.get(p["reliability"], ReliabilityPolicy.SYSTEM_DEFAULT),
-        durability=_DURABILITY.get(p["durability"], DurabilityPolicy.SYSTEM_DEFAULT),
-        deadline=_duration(p["deadline"]),
-        lifespan=_duration(p["lifespan"]),
-        liveliness=_LIVELINESS.get(p["liveliness"], LivelinessPolicy.SYSTEM_DEFAULT),
-        liveliness_lease_duration=_duration(p["liveliness_lease_duration"]),
-        avoid_ros_namespace_conventions=p["avoid_ros_namespace_conventions"],
-    )
-
-
-def import_message_type(type_name: str) -> type:
-    """``pkg/msg/Type`` -> the generated Python class (ImportError with one line if absent)."""
-    parts = type_name.split("/")
-    if len(parts) != 3 or parts[1] != "msg" or not all(parts):
-        raise ImportError(f"not a message type name: {type_name!r}")
-    pkg, _, name = parts
-    try:
-        module = importlib.import_module(f"{pkg}.msg")
-        return getattr(module, name)
-    except (ImportError, AttributeError):
-        raise ImportError(f"message type {type_name} is not installed (no Python module)") from None
 
 
 # ---------------------------------------------------------------------------- the node
@@ -182,19 +82,6 @@ class _Recorded:
         self.count = 0  # messages recorded
 
 
-def topic_list(value: Any, name: str) -> list[str]:
-    """A string-array parameter that may also be given as one string (or left empty)."""
-    if value is None or value == "":
-        return []
-    if isinstance(value, str):
-        return [value]
-    if isinstance(value, (list, tuple)) or hasattr(value, "tolist"):
-        items = list(value)
-        if all(isinstance(v, str) for v in items):
-            return items
-        if not items:
-            return []
-    raise RecorderParameterError(f"parameter {name}: want a list of topic names, got {value!r}")
 
 
 class RecorderNode(Node):
