@@ -15,7 +15,6 @@ with it, so commands, parameter changes, pause and reset all take effect between
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 import threading
@@ -38,7 +37,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
-from .. import topics
+from .. import diagnostics, topics
 from ..pacing import (
     LockstepGate,
     RealTimePacer,
@@ -55,7 +54,7 @@ __all__ = ["COMMAND_QOS", "FLOAT_TOPICS", "OUTPUT_QOS", "RigNode", "main"]
 
 #: Float64 output topics (relative names), as in offline bags (drill_sim_ros.topics).
 FLOAT_TOPICS = tuple(topics.SCALAR_TOPICS)
-COMMAND_TOPICS = ("cmd_speed", "cmd_torque", "cmd_wob")
+COMMAND_TOPICS = diagnostics.COMMAND_TOPICS
 SSI_WINDOW_S = 10.0
 DIAGNOSTICS_PERIOD_S = 1.0
 #: SCHED_FIFO priority tried for the pacing thread in real-time mode (0 disables).
@@ -453,94 +452,34 @@ class RigNode(Node):
         """Everything the diagnostics message reports, as plain values."""
         with self._lock:
             now = time.monotonic()
-            timing = self.stats.snapshot(now, self.model.time)
             v = self._cfg.values
             mode = ("lockstep" if self.lockstep else "as_fast_as_possible"
                     if v["real_time_factor"] == 0 else "real_time")
-            out = {
-                "mode": mode,
-                "paused": self.paused,
-                "sim_time_s": self.model.time,
-                "steps": self.model.step_count,
-                "real_time_factor": v["real_time_factor"],
-                "publish_rate_hz": self.effective_publish_rate,
-                "published": self.published,
-                "pacing_thread_rt_priority": self.rt_priority,
-                **timing,
-                "stuck": self._last_row[_F["stuck"]] > 0.5,
-                "bit_speed_rad_s": self._last_row[_F["bit_speed"]],
-                "stick_slip_index": self.window.ssi(),
-                "stick_fraction": self.window.stick_fraction(),
-                "ssi_window_s": self.window.window_s,
-                "speed_setpoint_rad_s": self.model.speed_setpoint,
-                "torque_command_n_m": self.model.torque_command,
-                "wob_n": self.model.wob,
-                "rejected_commands_total": self.rejects.total,
-                **{f"rejected_{t}": self.rejects.counts.get(t, 0) for t in COMMAND_TOPICS},
-                "last_rejection": self.rejects.last_reason,
-                "lockstep_periods": self.gate.periods,
-            }
-        return out
+            return diagnostics.values(
+                mode=mode, paused=self.paused, sim_time=self.model.time,
+                steps=self.model.step_count, real_time_factor=v["real_time_factor"],
+                timing=self.stats.snapshot(now, self.model.time),
+                publish_rate_hz=self.effective_publish_rate, published=self.published,
+                rt_priority=self.rt_priority, stuck=self._last_row[_F["stuck"]] > 0.5,
+                bit_speed=self._last_row[_F["bit_speed"]], window=self.window,
+                speed_setpoint=self.model.speed_setpoint,
+                torque_command=self.model.torque_command, wob=self.model.wob,
+                rejects=self.rejects, gate=self.gate)
 
     def _publish_diagnostics(self) -> None:
         try:
             d = self.diagnostics_values()
-            name = self.get_fully_qualified_name()
-            timing = DiagnosticStatus(name=f"{name}: timing", hardware_id="drill_sim_ros")
-            late_ms = d["worst_lateness_s"] * 1e3
-            if d["paused"]:
-                timing.message = "paused"
-            elif d["mode"] == "real_time":
-                timing.message = (f"x{d['achieved_real_time_factor']:.3f} of real time, "
-                                  f"{int(d['overruns'])} overruns, worst lateness "
-                                  f"{late_ms:.3f} ms")
-                if d["overruns"] > 0:
-                    timing.level = DiagnosticStatus.WARN
-            else:
-                timing.message = (f"{d['mode']}: x{d['achieved_real_time_factor']:.1f} "
-                                  "of real time")
-            slip = DiagnosticStatus(name=f"{name}: stick-slip", hardware_id="drill_sim_ros")
-            ssi = d["stick_slip_index"]
-            slip.message = ("bit stuck" if d["stuck"] else "bit turning") + (
-                f", SSI {ssi:.3f} over {d['ssi_window_s']:g} s" if math.isfinite(ssi) else "")
-            if d["stick_fraction"] > 0.0:
-                slip.level = DiagnosticStatus.WARN
-            cmds = DiagnosticStatus(name=f"{name}: commands", hardware_id="drill_sim_ros")
-            cmds.message = f"{d['rejected_commands_total']} rejected"
-            if d["rejected_commands_total"]:
-                cmds.level = DiagnosticStatus.WARN
-                cmds.message += f"; last: {d['last_rejection']}"
-            keys = [(timing, ("mode", "paused", "sim_time_s", "steps", "real_time_factor",
-                             "achieved_real_time_factor", "window_s", "ticks", "overruns",
-                             "overruns_total", "skipped_publications",
-                             "skipped_publications_total", "worst_lateness_s",
-                             "worst_lateness_total_s", "tick_jitter_p99_s",
-                             "worst_tick_work_s", "publish_rate_hz", "published",
-                             "pacing_thread_rt_priority",
-                             "lockstep_periods")),
-                    (slip, ("stuck", "bit_speed_rad_s", "stick_slip_index", "stick_fraction",
-                           "ssi_window_s")),
-                    (cmds, ("speed_setpoint_rad_s", "torque_command_n_m", "wob_n",
-                           "rejected_commands_total", "rejected_cmd_speed",
-                           "rejected_cmd_torque", "rejected_cmd_wob", "last_rejection"))]
-            for status, names in keys:
-                status.values = [KeyValue(key=k, value=_text(d[k])) for k in names]
-            arr = DiagnosticArray(status=[timing, slip, cmds])
+            arr = DiagnosticArray(status=[
+                DiagnosticStatus(name=s.name, level=bytes([s.level]), message=s.message,
+                                 hardware_id="drill_sim_ros",
+                                 values=[KeyValue(key=k, value=t) for k, t in s.values])
+                for s in diagnostics.statuses(d, self.get_fully_qualified_name())])
             arr.header.stamp = _stamp(d["sim_time_s"])
             self._diag_pub.publish(arr)
         except Exception as exc:
             if self.context.ok():
                 self.get_logger().error(f"diagnostics failed: {exc}",
                                         throttle_duration_sec=10.0)
-
-
-def _text(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):  # numpy floats included
-        value = float(value)
-        return repr(value) if math.isfinite(value) else str(value)
-    return str(value)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,0 +1,139 @@
+"""The rig's diagnostics, free of ROS: what it reports, grouped and worded.
+
+:data:`KEYS` is the one ordered table: each diagnostics status (``timing``, ``stick-slip``,
+``commands``) and the keys it carries, in the order they are published. :func:`values`
+gathers those keys from the rig's bookkeeping (:mod:`drill_sim_ros.pacing`) and model;
+:func:`statuses` turns them into :class:`Status` records (level, message, key/value text)
+that the rig node copies into a ``diagnostic_msgs/DiagnosticArray``. Times in s, speeds in
+rad/s, torques in N·m, forces in N.
+
+>>> [name for name, _ in KEYS]
+['timing', 'stick-slip', 'commands']
+>>> text(True), text(0.5), text(float("nan"))
+('true', '0.5', 'nan')
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from .pacing import LockstepGate, RejectCounter, StickSlipWindow
+
+__all__ = ["ERROR", "KEYS", "OK", "WARN", "Status", "statuses", "text", "values"]
+
+OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
+
+#: Timing keys that :meth:`drill_sim_ros.pacing.TimingStats.snapshot` provides.
+TIMING_KEYS = ("achieved_real_time_factor", "window_s", "ticks", "overruns", "overruns_total",
+               "skipped_publications", "skipped_publications_total", "worst_lateness_s",
+               "worst_lateness_total_s", "tick_jitter_p99_s", "worst_tick_work_s")
+
+
+#: The command topics whose rejections are counted one by one.
+COMMAND_TOPICS = ("cmd_speed", "cmd_torque", "cmd_wob")
+#: (status name, keys in publishing order) for every status the rig publishes.
+KEYS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("timing", ("mode", "paused", "sim_time_s", "steps", "real_time_factor", *TIMING_KEYS,
+                "publish_rate_hz", "published", "pacing_thread_rt_priority",
+                "lockstep_periods")),
+    ("stick-slip", ("stuck", "bit_speed_rad_s", "stick_slip_index", "stick_fraction",
+                    "ssi_window_s")),
+    ("commands", ("speed_setpoint_rad_s", "torque_command_n_m", "wob_n",
+                  "rejected_commands_total", *(f"rejected_{t}" for t in COMMAND_TOPICS),
+                  "last_rejection")),
+)
+
+
+def values(*, mode: str, paused: bool, sim_time: float, steps: int, real_time_factor: float,
+           timing: Mapping[str, float], publish_rate_hz: float, published: int,
+           rt_priority: int, stuck: bool, bit_speed: float, window: StickSlipWindow,
+           speed_setpoint: float, torque_command: float, wob: float,
+           rejects: RejectCounter, gate: LockstepGate) -> dict[str, Any]:
+    """Every key of :data:`KEYS` from the rig's state (``mode``: ``lockstep``,
+    ``real_time`` or ``as_fast_as_possible``; ``timing``: a TimingStats snapshot)."""
+    out = {
+        "mode": mode,
+        "paused": paused,
+        "sim_time_s": sim_time,
+        "steps": steps,
+        "real_time_factor": real_time_factor,
+        **{k: timing[k] for k in TIMING_KEYS},
+        "publish_rate_hz": publish_rate_hz,
+        "published": published,
+        "pacing_thread_rt_priority": rt_priority,
+        "lockstep_periods": gate.periods,
+        "stuck": stuck,
+        "bit_speed_rad_s": bit_speed,
+        "stick_slip_index": window.ssi(),
+        "stick_fraction": window.stick_fraction(),
+        "ssi_window_s": window.window_s,
+        "speed_setpoint_rad_s": speed_setpoint,
+        "torque_command_n_m": torque_command,
+        "wob_n": wob,
+        "rejected_commands_total": rejects.total,
+        **{f"rejected_{t}": rejects.counts.get(t, 0) for t in COMMAND_TOPICS},
+        "last_rejection": rejects.last_reason,
+    }
+    return {key: out[key] for _, keys in KEYS for key in keys}
+
+
+@dataclass
+class Status:
+    """One diagnostics status: ``level`` OK/WARN/ERROR, a one-line ``message`` and the
+    ``(key, text)`` pairs in :data:`KEYS` order."""
+
+    name: str
+    level: int
+    message: str
+    values: list[tuple[str, str]]
+
+
+def _timing(d: Mapping[str, Any]) -> tuple[int, str]:
+    if d["paused"]:
+        return OK, "paused"
+    if d["mode"] == "real_time":
+        late_ms = d["worst_lateness_s"] * 1e3
+        return (WARN if d["overruns"] > 0 else OK,
+                f"x{d['achieved_real_time_factor']:.3f} of real time, {int(d['overruns'])} "
+                f"overruns, worst lateness {late_ms:.3f} ms")
+    return OK, f"{d['mode']}: x{d['achieved_real_time_factor']:.1f} of real time"
+
+
+def _stick_slip(d: Mapping[str, Any]) -> tuple[int, str]:
+    ssi = d["stick_slip_index"]
+    message = ("bit stuck" if d["stuck"] else "bit turning") + (
+        f", SSI {ssi:.3f} over {d['ssi_window_s']:g} s" if math.isfinite(ssi) else "")
+    return (WARN if d["stick_fraction"] > 0.0 else OK), message
+
+
+def _commands(d: Mapping[str, Any]) -> tuple[int, str]:
+    n = d["rejected_commands_total"]
+    if not n:
+        return OK, "0 rejected"
+    return WARN, f"{n} rejected; last: {d['last_rejection']}"
+
+
+_WORDING = {"timing": _timing, "stick-slip": _stick_slip, "commands": _commands}
+
+
+def statuses(d: Mapping[str, Any], node_name: str) -> list[Status]:
+    """The statuses of :data:`KEYS`, named ``NODE: group``, from :func:`values`' dict."""
+    out = []
+    for group, keys in KEYS:
+        level, message = _WORDING[group](d)
+        out.append(Status(f"{node_name}: {group}", level, message,
+                          [(k, text(d[k])) for k in keys]))
+    return out
+
+
+def text(value: Any) -> str:
+    """A diagnostics value as text: ``true``/``false``, floats by ``repr`` (``nan``, ``inf``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):  # numpy floats included
+        value = float(value)
+        return repr(value) if math.isfinite(value) else str(value)
+    return str(value)
