@@ -30,12 +30,11 @@ from pathlib import Path
 
 import psutil
 
-ROOT = Path(__file__).resolve().parent.parent
-BIN = Path(sys.executable).parent
-sys.path.insert(0, str(ROOT))
+from drill_sim_ros.bag import cdr
+from drill_sim_ros.bag.reader import BagReader
 
-from drill_sim_ros.bag import cdr  # noqa: E402
-from drill_sim_ros.bag.reader import BagReader  # noqa: E402
+BIN = Path(sys.executable).parent
+
 
 PUBLISHER = textwrap.dedent(
     """

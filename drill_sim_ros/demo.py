@@ -39,8 +39,8 @@ from typing import Any
 
 import numpy as np
 
+from .physics import COLUMN
 from .physics.metrics import summarize
-from .topics import COLUMN
 
 NS = 1_000_000_000
 WINDOW_S = 30.0

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .topics import COLUMN
+from .physics import COLUMN
 
 
 def paper_figure(rows: np.ndarray, path: str | Path, title: str = "",

@@ -18,7 +18,7 @@ import numpy as np
 from . import topics
 from .bag import cdr
 from .bag.qos import publisher_profile
-from .physics import RigConfig, RigModel
+from .physics import COLUMN, RigConfig, RigModel
 from .physics.errors import ConfigError
 from .physics.metrics import summarize
 from .progress import Progress
@@ -34,12 +34,12 @@ class OutputBag:
 
         self.writer = BagWriter(path, compression=compression)
         qos = [publisher_profile(10)]
-        self._scalars = [("/" + name, topics.COLUMN[field]) for name, field
+        self._scalars = [("/" + name, COLUMN[field]) for name, field
                          in topics.SCALAR_TOPICS.items()]
         for name, _ in self._scalars:
             self.writer.add_topic(name, topics.FLOAT64, qos)
         self.writer.add_topic("/joint_states", topics.JOINT_STATE, qos)
-        col = topics.COLUMN
+        col = COLUMN
         self._pos = [col[f] for f in topics.JOINT_POSITION]
         self._vel = [col[f] for f in topics.JOINT_VELOCITY]
         self._eff = [col[f] for f in topics.JOINT_EFFORT]
@@ -161,7 +161,7 @@ def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,
     if progress is not None:
         progress.close()
     tail_rows = tail.rows()
-    col = topics.COLUMN
+    col = COLUMN
     metrics = summarize(tail_rows[:, col["time"]], tail_rows[:, col["bit_speed"]],
                         tail_rows[:, col["top_drive_speed"]], tail_rows[:, col["stuck"]])
     summary = {

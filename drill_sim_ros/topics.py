@@ -6,8 +6,6 @@ that a live bag and an offline bag carry the same topics with the same meaning.
 
 from __future__ import annotations
 
-from .physics.integrator import OUTPUT_FIELDS
-
 FLOAT64 = "std_msgs/msg/Float64"
 JOINT_STATE = "sensor_msgs/msg/JointState"
 CLOCK = "rosgraph_msgs/msg/Clock"
@@ -26,5 +24,3 @@ JOINT_NAMES = ("top_drive", "bit")
 JOINT_POSITION = ("top_drive_angle", "bit_angle")
 JOINT_VELOCITY = ("top_drive_speed", "bit_speed")
 JOINT_EFFORT = ("motor_torque", "bit_torque")
-
-COLUMN = {name: i for i, name in enumerate(OUTPUT_FIELDS)}

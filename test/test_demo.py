@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from drill_sim_ros import demo
-from drill_sim_ros.topics import COLUMN
+from drill_sim_ros.physics import COLUMN
 
 
 def _check_outputs(out, live):

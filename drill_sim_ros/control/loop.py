@@ -12,8 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..physics import Commands, RigConfig, RigModel
-from ..topics import COLUMN
+from ..physics import COLUMN, Commands, RigConfig, RigModel
 from .controller import Controller, Settings
 from .laws import Measurements
 

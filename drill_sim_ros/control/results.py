@@ -15,9 +15,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..paramfile import load_param_file
-from ..physics import RigConfig
+from ..physics import COLUMN, RigConfig
 from ..physics.metrics import summarize
-from ..topics import COLUMN
 from .loop import closed_loop
 
 CASES = (

@@ -113,7 +113,10 @@ class RecorderNode(Node):
             "max_bag_size", 0, _descriptor(0, "split after bytes (0: never)", dynamic=True)
         )
         output = str(self._param("output", str))
-        topics = topic_list(self.get_parameter("topics").value, "topics")
+        try:
+            topics = topic_list(self.get_parameter("topics").value, "topics")
+        except NodeParameterError as exc:
+            raise RecorderParameterError(str(exc)) from None
         compression = str(self._param("compression", str)).strip().lower()
         duration_s = self._number("max_bag_duration")
         size = self._number("max_bag_size")

@@ -46,7 +46,7 @@ from ..pacing import (
     TimingStats,
     steps_per_period,
 )
-from ..physics import PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
+from ..physics import COLUMN, PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
 from .main import one_line, run_node
 from .params import descriptor, plain
 
@@ -68,7 +68,7 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 
-_F = topics.COLUMN
+_F = COLUMN
 _FLOAT_COLUMNS = tuple((t, _F[field]) for t, field in topics.SCALAR_TOPICS.items())
 _POSITION = tuple(_F[field] for field in topics.JOINT_POSITION)
 _VELOCITY = tuple(_F[field] for field in topics.JOINT_VELOCITY)

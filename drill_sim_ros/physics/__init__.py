@@ -2,8 +2,8 @@
 
 from .config import PARAMETERS, SPECS, ParamSpec, RigConfig
 from .errors import ConfigError
-from .integrator import OUTPUT_FIELDS
+from .integrator import COLUMN, OUTPUT_FIELDS
 from .model import Commands, Outputs, RigModel
 
-__all__ = ["OUTPUT_FIELDS", "PARAMETERS", "SPECS", "Commands", "ConfigError", "Outputs",
+__all__ = ["COLUMN", "OUTPUT_FIELDS", "PARAMETERS", "SPECS", "Commands", "ConfigError", "Outputs",
            "ParamSpec", "RigConfig", "RigModel"]

@@ -29,6 +29,11 @@ OUTPUT_FIELDS = (
     "string_torque", "friction_torque", "bit_torque", "motor_torque", "stuck",
 )
 N_OUT = len(OUTPUT_FIELDS)
+#: Column index of each output field: ``rows[:, COLUMN["bit_speed"]]``.
+COLUMN = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
+# The same indices as plain ints for the compiled code (numba freezes them as constants).
+_TIME, _TD_ANGLE, _TD_SPEED, _BIT_ANGLE, _BIT_SPEED = (COLUMN[f] for f in OUTPUT_FIELDS[:5])
+_STRING, _FRICTION, _BIT_TORQUE, _MOTOR, _STUCK = (COLUMN[f] for f in OUTPUT_FIELDS[5:])
 
 # Layout of the ``fr`` (friction) and ``ctl`` (drive and commands) parameter vectors.
 F_STATIC, F_COULOMB, F_WS, F_SIGMA = range(4)
@@ -180,16 +185,16 @@ def write_outputs(x, mode, time, inertia, stiffness, damping, ground, fr, drive,
         motor = surface + ground[0] * x[n] + inertia[0] * ctl[C_JUMP] / dt
     else:
         motor = _motor_torque(x, n, drive, ctl)
-    row[0] = time
-    row[1] = x[0]
-    row[2] = x[n]
-    row[3] = x[b]
-    row[4] = x[n + b]
-    row[5] = surface
-    row[6] = friction
-    row[7] = at_bit - friction
-    row[8] = motor
-    row[9] = 1.0 if mode == 0 else 0.0
+    row[_TIME] = time
+    row[_TD_ANGLE] = x[0]
+    row[_TD_SPEED] = x[n]
+    row[_BIT_ANGLE] = x[b]
+    row[_BIT_SPEED] = x[n + b]
+    row[_STRING] = surface
+    row[_FRICTION] = friction
+    row[_BIT_TORQUE] = at_bit - friction
+    row[_MOTOR] = motor
+    row[_STUCK] = 1.0 if mode == 0 else 0.0
 
 
 @njit(cache=True)

@@ -10,9 +10,8 @@ import pytest
 
 from drill_sim_ros.control import closed_loop
 from drill_sim_ros.paramfile import load_param_file
-from drill_sim_ros.physics import RigConfig
+from drill_sim_ros.physics import COLUMN, RigConfig
 from drill_sim_ros.physics.metrics import summarize
-from drill_sim_ros.topics import COLUMN
 
 PAPER = Path(__file__).resolve().parents[2] / "config" / "paper_table1.yaml"
 

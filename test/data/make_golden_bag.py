@@ -25,12 +25,12 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent.parent))
+from drill_sim_ros import topics
+from drill_sim_ros.nodes.recorder import RecorderNode
+from drill_sim_ros.nodes.rig import RigNode
 
-from drill_sim_ros import topics  # noqa: E402
-from drill_sim_ros.nodes.recorder import RecorderNode  # noqa: E402
-from drill_sim_ros.nodes.rig import RigNode  # noqa: E402
+HERE = Path(__file__).resolve().parent
+
 
 OUTPUTS = ["/" + name for name in topics.SCALAR_TOPICS] + ["/joint_states"]
 TOPICS = ["/cmd_speed", *OUTPUTS]

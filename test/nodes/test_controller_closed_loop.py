@@ -1,7 +1,6 @@
 """Closed loop over topics: the ``rig`` and the ``controller`` in separate processes on sim
 time (the rig's /clock, faster than real time), the paper case (config/paper_table1.yaml)."""
 
-import importlib.util
 import os
 import signal
 import subprocess
@@ -10,17 +9,12 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
 
-rclpy = pytest.importorskip("rclpy")
-if importlib.util.find_spec("drill_sim_ros.nodes.rig") is None:
-    pytest.skip("the rig node is not there yet", allow_module_level=True)
-
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-
-from drill_sim_ros.physics.metrics import stick_fraction, stick_slip_index  # noqa: E402
+from drill_sim_ros.physics.metrics import stick_fraction, stick_slip_index
 
 PAPER = Path(__file__).resolve().parents[2] / "config" / "paper_table1.yaml"
 DURATION = 90.0  # s of sim time

@@ -1,23 +1,22 @@
 """In-process tests of the ``controller`` node: fresh context per test, no timing asserts."""
 
+import functools
 
 import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from ros_graph import RosGraph
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64
 
-rclpy = pytest.importorskip("rclpy")
-
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
-from ros_graph import RosGraph  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from std_msgs.msg import Float64  # noqa: E402
-
-from drill_sim_ros.nodes.controller import ControllerNode  # noqa: E402
+from drill_sim_ros.nodes.controller import ControllerNode
 
 
 class Harness(RosGraph):
     """A controller and a fake rig node in one fresh context and executor."""
 
-    def __init__(self, overrides=()):
+    def __init__(self, *overrides):
         super().__init__()
         self.ctl = self.add(ControllerNode(context=self.context,
                                            parameter_overrides=list(overrides)))
@@ -42,17 +41,8 @@ class Harness(RosGraph):
         self.clock.publish(msg)
 
 @pytest.fixture
-def harness():
-    made = []
-
-    def make(*overrides):
-        h = Harness(overrides)
-        made.append(h)
-        return h
-
-    yield make
-    for h in made:
-        h.close()
+def harness(node_factory):
+    return functools.partial(node_factory, Harness)
 
 
 def connected(h):

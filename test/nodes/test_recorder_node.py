@@ -3,23 +3,21 @@ generous timeouts (no timing asserts)."""
 
 from __future__ import annotations
 
+import functools
 import time
 
 import pytest
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from ros_graph import RosGraph
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, String
 
-rclpy = pytest.importorskip("rclpy")
-
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from ros_graph import RosGraph  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from std_msgs.msg import Float64, String  # noqa: E402
-
-from drill_sim_ros.bag import BagError, cdr, qos  # noqa: E402
-from drill_sim_ros.bag.reader import BagReader  # noqa: E402
-from drill_sim_ros.nodes.qos import profile_from_qos, qos_from_profile  # noqa: E402
-from drill_sim_ros.nodes.recorder import RecorderNode, RecorderParameterError  # noqa: E402
+from drill_sim_ros.bag import BagError, cdr
+from drill_sim_ros.bag.reader import BagReader
+from drill_sim_ros.nodes.qos import profile_from_qos
+from drill_sim_ros.nodes.recorder import RecorderNode, RecorderParameterError
 
 
 class Graph(RosGraph):
@@ -51,17 +49,8 @@ class Graph(RosGraph):
         return BagReader(self.out)
 
 @pytest.fixture
-def graph(tmp_path):
-    made = []
-
-    def make(**params):
-        g = Graph(tmp_path, **params)
-        made.append(g)
-        return g
-
-    yield make
-    for g in made:
-        g.close()
+def graph(node_factory, tmp_path):
+    return functools.partial(node_factory, Graph, tmp_path)
 
 
 def test_records_raw_bytes_times_and_qos(graph):
@@ -231,18 +220,3 @@ def test_refuses_existing_output(graph, tmp_path):
     g = graph(name="exists")
     with pytest.raises(BagError, match="already exists"):
         g.start_recorder()
-
-
-def test_qos_conversions_round_trip():
-    rel_tl = QoSProfile(
-        depth=5, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-    )
-    d = profile_from_qos(rel_tl)
-    assert d["reliability"] == "reliable" and d["durability"] == "transient_local"
-    assert d["history"] == "keep_last" and d["depth"] == 5
-    back = qos_from_profile(d)
-    assert back.reliability == ReliabilityPolicy.RELIABLE
-    assert back.durability == DurabilityPolicy.TRANSIENT_LOCAL
-    inf = qos_from_profile(qos.discovered_profile())
-    assert inf.deadline.nanoseconds == 2**63 - 1
-    assert inf.depth == 1

@@ -11,17 +11,14 @@ import time
 from pathlib import Path
 
 import pytest
+from rclpy.duration import Duration
+from rclpy.qos import QoSProfile
+from ros_graph import RosGraph
+from std_msgs.msg import Float64
 
-rclpy = pytest.importorskip("rclpy")
-
-from rclpy.duration import Duration  # noqa: E402
-from rclpy.qos import QoSProfile  # noqa: E402
-from ros_graph import RosGraph  # noqa: E402
-from std_msgs.msg import Float64  # noqa: E402
-
-from drill_sim_ros import topics  # noqa: E402
-from drill_sim_ros.bag import api, cdr  # noqa: E402
-from drill_sim_ros.bag.reader import BagReader  # noqa: E402
+from drill_sim_ros import topics
+from drill_sim_ros.bag import api, cdr
+from drill_sim_ros.bag.reader import BagReader
 
 BIN = Path(sys.executable).parent
 RECORDER = BIN / "recorder"

@@ -7,28 +7,24 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
-rclpy = pytest.importorskip("rclpy")
-
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import QoSProfile  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from std_msgs.msg import Float64  # noqa: E402
-
-from drill_sim_ros import topics  # noqa: E402
-from drill_sim_ros.bag import cdr  # noqa: E402
-from drill_sim_ros.bag.reader import BagReader  # noqa: E402
+from drill_sim_ros import topics
+from drill_sim_ros.bag import cdr
+from drill_sim_ros.bag.reader import BagReader
+from drill_sim_ros.nodes.replay import ReplayNode
+from drill_sim_ros.nodes.rig import RigNode
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 GOLDEN = DATA / "golden_lockstep"
 FLOATS = tuple("/" + name for name in topics.SCALAR_TOPICS)
 TIMEOUT = 120.0
-
-rig_node = pytest.importorskip("drill_sim_ros.nodes.rig")
-from drill_sim_ros.nodes.replay import ReplayNode  # noqa: E402
 
 
 def _golden():
@@ -59,7 +55,7 @@ def test_replayed_commands_reproduce_recorded_outputs():
     rclpy.init(context=context)
     nodes = []
     try:
-        rig = rig_node.RigNode(
+        rig = RigNode(
             context=context,
             cli_args=["--ros-args", "--params-file", str(DATA / "golden_rig.yaml")],
             use_global_arguments=False,

@@ -3,22 +3,21 @@ generous timeouts; timing checked only loosely (ordering and a lower bound on du
 
 from __future__ import annotations
 
+import functools
 import time
 
 import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from ros_graph import RosGraph
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64, String
 
-rclpy = pytest.importorskip("rclpy")
-
-from rclpy.context import Context  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from ros_graph import RosGraph  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from std_msgs.msg import Float64, String  # noqa: E402
-
-from drill_sim_ros.bag import cdr, qos  # noqa: E402
-from drill_sim_ros.bag.writer import BagWriter  # noqa: E402
-from drill_sim_ros.nodes.replay import (  # noqa: E402
+from drill_sim_ros.bag import cdr, qos
+from drill_sim_ros.bag.writer import BagWriter
+from drill_sim_ros.nodes.replay import (
     ReplayError,
     ReplayNode,
     ReplayParameterError,
@@ -99,17 +98,8 @@ class Player(RosGraph):
         return time.monotonic() - started
 
 @pytest.fixture
-def player():
-    made = []
-
-    def make(bag, **params):
-        p = Player(bag, **params)
-        made.append(p)
-        return p
-
-    yield make
-    for p in made:
-        p.close()
+def player(node_factory):
+    return functools.partial(node_factory, Player)
 
 
 def test_plays_everything_in_order_with_recorded_spacing(player, bag):

@@ -8,17 +8,15 @@ import time
 from pathlib import Path
 
 import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile
+from std_msgs.msg import Float64
 
-rclpy = pytest.importorskip("rclpy")
-
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.qos import QoSProfile  # noqa: E402
-from std_msgs.msg import Float64  # noqa: E402
-
-from drill_sim_ros.bag import cdr, qos  # noqa: E402
-from drill_sim_ros.bag.reader import BagReader  # noqa: E402
-from drill_sim_ros.bag.writer import BagWriter  # noqa: E402
+from drill_sim_ros.bag import cdr, qos
+from drill_sim_ros.bag.reader import BagReader
+from drill_sim_ros.bag.writer import BagWriter
 
 REPLAY = Path(sys.executable).parent / "replay"
 TIMEOUT = 60.0

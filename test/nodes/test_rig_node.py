@@ -1,26 +1,25 @@
 """In-process tests of the ``rig`` node: a fresh rclpy Context per test, no timing asserts."""
 
+import functools
 import itertools
 import math
 
 import numpy as np
 import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from ros_graph import RosGraph
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import SetBool, Trigger
 
-rclpy = pytest.importorskip("rclpy")
-
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import QoSProfile  # noqa: E402
-from ros_graph import RosGraph  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from std_msgs.msg import Float64  # noqa: E402
-from std_srvs.srv import SetBool, Trigger  # noqa: E402
-
-from drill_sim_ros.nodes.rig import FLOAT_TOPICS, RigNode  # noqa: E402
-from drill_sim_ros.physics import (  # noqa: E402
-    OUTPUT_FIELDS,
+from drill_sim_ros.nodes.rig import FLOAT_TOPICS, RigNode
+from drill_sim_ros.physics import COLUMN as F
+from drill_sim_ros.physics import (
     SPECS,
     Commands,
     ConfigError,
@@ -28,7 +27,6 @@ from drill_sim_ros.physics import (  # noqa: E402
     RigModel,
 )
 
-F = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
 QOS = QoSProfile(depth=1000)
 
 
@@ -36,7 +34,7 @@ class Harness(RosGraph):
     """A rig and a probe node (publishers of commands, subscribers of everything) in one
     fresh context and executor."""
 
-    def __init__(self, overrides=(), namespace=None):
+    def __init__(self, *overrides, namespace=None):
         super().__init__()
         self.rig = self.add(RigNode(context=self.context, parameter_overrides=list(overrides),
                                     namespace=namespace, use_global_arguments=False))
@@ -69,17 +67,8 @@ class Harness(RosGraph):
         self.cmd[topic].publish(Float64(data=float(value)))
 
 @pytest.fixture
-def harness():
-    made = []
-
-    def make(*overrides, namespace=None):
-        h = Harness(overrides, namespace=namespace)
-        made.append(h)
-        return h
-
-    yield make
-    for h in made:
-        h.close()
+def harness(node_factory):
+    return functools.partial(node_factory, Harness)
 
 
 def stamp(msg):

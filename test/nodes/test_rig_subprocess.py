@@ -13,21 +13,18 @@ import time
 from pathlib import Path
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from ros_graph import RosGraph
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import SetBool, Trigger
 
-rclpy = pytest.importorskip("rclpy")
-
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rcl_interfaces.srv import SetParameters  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import QoSProfile  # noqa: E402
-from ros_graph import RosGraph  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from std_msgs.msg import Float64  # noqa: E402
-from std_srvs.srv import SetBool, Trigger  # noqa: E402
-
-from drill_sim_ros.paramfile import load_param_file  # noqa: E402
-from drill_sim_ros.physics import ConfigError, RigConfig  # noqa: E402
+from drill_sim_ros.paramfile import load_param_file
+from drill_sim_ros.physics import ConfigError, RigConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = "drill_sim_ros"

@@ -18,8 +18,9 @@ import itertools
 import numpy as np
 import pytest
 
+from drill_sim_ros.physics import COLUMN as COL
 from drill_sim_ros.physics.config import RigConfig
-from drill_sim_ros.physics.model import OUTPUT_FIELDS, Commands, RigModel
+from drill_sim_ros.physics.model import Commands, RigModel
 
 from .reference import (
     mean_period,
@@ -30,7 +31,6 @@ from .reference import (
     stick_runs,
 )
 
-COL = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
 MA, M0, WS = 57950.0, 37000.0, 1.0
 W_SP = 50.0
 RATE = 1000.0

@@ -5,9 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from drill_sim_ros.physics import OUTPUT_FIELDS, Commands, ConfigError, RigConfig, RigModel
-
-COL = {f: i for i, f in enumerate(OUTPUT_FIELDS)}
+from drill_sim_ros.physics import COLUMN as COL
+from drill_sim_ros.physics import Commands, ConfigError, RigConfig, RigModel
 
 
 def paper(**extra):
