@@ -16,7 +16,13 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
     ],
-    install_requires=["setuptools", "numpy", "scipy", "mcap", "matplotlib", "PyYAML"],
+    # Every third-party module the package imports (test/test_dependencies.py checks it).
+    # ROS 2 itself comes from a ROS install (package.xml) or, for pip users, the `ros` extra.
+    install_requires=["numpy", "numba", "mcap", "matplotlib", "PyYAML", "zstandard", "tqdm"],
+    extras_require={
+        "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
+        "lz4": ["lz4"],  # reading bags with lz4-compressed chunks (written by other tools)
+    },
     zip_safe=True,
     maintainer="drill_sim_ros maintainers",
     maintainer_email="maintainers@drill-sim.org",

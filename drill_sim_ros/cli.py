@@ -60,7 +60,8 @@ def _writable_file(path: str | None, option: str) -> Path | None:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run the offline simulation into a bag; optional summary JSON and figure."""
-    from .progress import Progress
+    from tqdm import tqdm
+
     from .simulate import OutputBag, record_stride, simulate
 
     config = _load_config(args.config, args.node)
@@ -83,7 +84,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     plot_path = _writable_file(args.plot, "--plot")
 
     bag = OutputBag(out, compression=args.compression)
-    progress = Progress(args.duration, unit="s sim")
+    progress = tqdm(total=args.duration, unit="sim s", disable=not sys.stderr.isatty(),
+                    mininterval=0.1, bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s "
+                    "[{elapsed}<{remaining}, {rate_fmt}]")
     try:
         result = simulate(config, args.duration, args.record_rate, bag=bag,
                           window=args.window, progress=progress)

@@ -11,7 +11,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,7 +21,9 @@ from .bag.qos import publisher_profile
 from .physics import COLUMN, RigConfig, RigModel
 from .physics.errors import ConfigError
 from .physics.metrics import summarize
-from .progress import Progress
+
+if TYPE_CHECKING:
+    from tqdm import tqdm
 
 NS = 1_000_000_000
 
@@ -134,10 +136,11 @@ def record_stride(config: RigConfig, record_rate: float) -> int:
 
 def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,
              bag: OutputBag | None = None, window: float = 30.0,
-             progress: Progress | None = None, plot_points: int = 20000) -> SimulationResult:
+             progress: tqdm | None = None, plot_points: int = 20000) -> SimulationResult:
     """Run ``duration`` s of sim time from rest; rows at ``record_rate`` Hz (plus t = 0).
 
-    The metrics cover the last ``window`` seconds (at most the second half of the run).
+    The metrics cover the last ``window`` seconds (at most the second half of the run);
+    ``progress`` (a tqdm bar over ``duration``) advances in seconds of sim time.
     """
     if not (math.isfinite(duration) and duration > 0.0):
         raise ConfigError("--duration", f"must be a positive number of seconds, got {duration}")
@@ -156,7 +159,7 @@ def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,
         tail.add(rows)
         decimated.add(rows)
         if progress is not None:
-            progress.update(model.time)
+            progress.update(model.time - progress.n)
     wall = time.perf_counter() - start
     if progress is not None:
         progress.close()

@@ -1,4 +1,4 @@
-"""Pure physics core (numpy/scipy/numba; no ROS): chain, friction, drive, integrator, model."""
+"""Pure physics core (numpy/numba; no ROS): chain, friction, drive, integrator, model."""
 
 from .config import PARAMETERS, SPECS, ParamSpec, RigConfig
 from .errors import ConfigError
