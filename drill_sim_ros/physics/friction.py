@@ -13,7 +13,13 @@ from .errors import ConfigError
 @njit(cache=True)
 def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
                        sigma: float) -> float:
-    """|m_f| of eq. (5) at bit speed ``speed`` >= 0 (rad/s): M0 + (Ma - M0) e^{-(w/ws)^sigma}."""
+    """|m_f| of eq. (5) at bit speed ``speed`` >= 0 (rad/s): M0 + (Ma - M0) e^{-(w/ws)^sigma}.
+
+    >>> stribeck_magnitude(0.0, 57950.0, 37000.0, 1.0, 1.0)  # Ma at rest
+    57950.0
+    >>> round(stribeck_magnitude(50.0, 57950.0, 37000.0, 1.0, 1.0), 6)  # ~M0 when fast
+    37000.0
+    """
     return coulomb + (static - coulomb) * math.exp(-((speed / ws) ** sigma))
 
 
@@ -31,7 +37,13 @@ class FrictionParams:
     wob: float = 0.0  # weight on bit, N
 
     def torques(self, wob: float | None = None) -> tuple[float, float]:
-        """(Ma, M0) in N·m: given, or mu·R·WOB when ``bit_radius`` > 0."""
+        """(Ma, M0) in N·m: given, or mu·R·WOB when ``bit_radius`` > 0.
+
+        >>> FrictionParams(57950.0, 37000.0, 1.0, 1.0).torques()
+        (57950.0, 37000.0)
+        >>> FrictionParams(0.0, 0.0, 1.0, 1.0, bit_radius=0.125, wob=1e5).torques()
+        (10000.0, 6250.0)
+        """
         if self.bit_radius <= 0.0:
             return self.static_torque, self.coulomb_torque
         w = self.wob if wob is None else wob

@@ -13,7 +13,11 @@ import numpy as np
 
 
 def stick_slip_index(bit_speed: np.ndarray) -> float:
-    """(max - min) / (2·mean) of bit speed; NaN if the mean speed is not positive."""
+    """(max - min) / (2·mean) of bit speed; NaN if the mean speed is not positive.
+
+    >>> stick_slip_index(np.array([0.0, 0.0, 120.0, 80.0]))  # stuck, then 2.4x of 50 rad/s
+    1.2
+    """
     mean = float(np.mean(bit_speed))
     if mean <= 0.0:
         return math.nan
