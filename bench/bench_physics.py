@@ -1,4 +1,4 @@
-"""Physics and offline-simulator speed and memory (issue 2 §5). Prints one JSON object.
+"""Physics and offline-simulator speed and memory. Prints one JSON object.
 
     python bench/bench_physics.py [--quick]
 

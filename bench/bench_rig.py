@@ -1,4 +1,4 @@
-"""The live ``rig`` node's timing, CPU, memory and throughput (issue 3, Speed). One JSON object.
+"""The live ``rig`` node's timing, CPU, memory and throughput. One JSON object.
 
     python bench/bench_rig.py [--quick] [--realtime-seconds S] [--memory-seconds S]
                               [--fast-seconds S] [--lockstep-seconds S]

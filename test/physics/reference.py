@@ -2,8 +2,8 @@
 
 This module is the independent yardstick the package's fixed-step integrator is
 measured against. It deliberately imports nothing from ``drill_sim_ros``: the
-model equations are written out again here from the paper (eqs. (4)-(6)) and
-issue 2, and integrated in a completely different way.
+model equations are written out again here from the paper (eqs. (4)-(6)) and its
+N-element, WOB and top-drive generalisations, and integrated in a completely different way.
 
 Model
 -----

@@ -1,6 +1,6 @@
 """Accuracy of the package's fixed-step integrator against the event-driven reference.
 
-Issue 2 §3: the paper case at 1 kHz must match the reference's peak bit speed and
+The paper case at 1 kHz must match the reference's peak bit speed and
 stick-slip period within 0.1 % and its stick fraction within 0.002; a multi-element
 chain and a torque-driven top drive are checked against the same reference; and the
 paper's claims (the bit sticks, peak > 2x top-drive speed, a periodic limit cycle that
@@ -150,20 +150,20 @@ def test_paper_case_peak_period_and_stick_fraction(paper_rows, paper_ref):
 
     peak = sampled_peak(t, w, lo, hi)
     peak_ref = paper_ref.peak_bit_speed(lo, hi)
-    assert abs(peak / peak_ref - 1.0) < 1e-3  # issue 2 §3 (measured: ~2e-10)
+    assert abs(peak / peak_ref - 1.0) < 1e-3  # 0.1 % (measured: ~2e-10)
 
     tb = _package_break_loose(paper_rows)
     tb = tb[(tb >= lo) & (tb <= hi)]
     assert tb.size >= 5
     period, period_ref = mean_period(tb), paper_ref.stick_slip_period(lo, hi)
-    assert abs(period / period_ref - 1.0) < 1e-3  # issue 2 §3 (measured: ~6e-10)
+    assert abs(period / period_ref - 1.0) < 1e-3  # 0.1 % (measured: ~6e-10)
     # without sub-step refinement (break-loose = first slipping row) it must hold too
     coarse = sampled_break_loose_times(t, col(paper_rows, "stuck") > 0.5)
     coarse = coarse[(coarse >= lo) & (coarse <= hi)]
     assert abs(mean_period(coarse) / period_ref - 1.0) < 1e-3
 
     frac = sampled_stick_fraction(t, w, lo, hi)
-    assert abs(frac - paper_ref.stick_fraction(lo, hi)) < 0.002  # issue 2 §3
+    assert abs(frac - paper_ref.stick_fraction(lo, hi)) < 0.002  # 0.2 % of the samples
     flag_frac = float(np.mean(col(paper_rows, "stuck")[(t >= lo) & (t <= hi)]))
     assert flag_frac == frac
 
