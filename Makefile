@@ -17,7 +17,7 @@ $(STAMP): requirements.txt requirements-dev.txt setup.py setup.cfg package.xml
 	@touch $(STAMP)
 
 lint: venv
-	$(VENV)/bin/ruff check drill_sim_ros test bench
+	$(VENV)/bin/ruff check drill_sim_ros test bench tools
 
 test: lint
 	@$(ISO) $(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest: no tests collected"; rc=0; fi; exit $$rc

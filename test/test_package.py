@@ -34,3 +34,13 @@ def test_marker_and_presets_exist():
     text = (ROOT / "setup.py").read_text()
     for exe in ("drill-sim", "rig", "controller", "recorder", "replay"):
         assert f'"{exe} = drill_sim_ros.' in text
+
+
+def test_readme_parameter_tables_match_the_code():
+    """README's rig and controller tables are generated from the parameter specs."""
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, str(ROOT / "tools" / "readme_tables.py"), "--check"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr

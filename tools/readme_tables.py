@@ -1,0 +1,55 @@
+#!/usr/bin/env python3
+"""Write the README's parameter tables from the parameter specifications.
+
+    python tools/readme_tables.py           # rewrite README.md in place
+    python tools/readme_tables.py --check   # exit 1 if README.md is out of date
+
+Each table sits between ``<!-- BEGIN NAME parameters -->`` and ``<!-- END NAME
+parameters -->``; the text between is ``drill_sim_ros.paramspec.markdown_table`` of that
+table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+from drill_sim_ros.control import CONTROLLER_PARAMETERS
+from drill_sim_ros.paramspec import markdown_table
+from drill_sim_ros.physics import PARAMETERS
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+TABLES = {"rig": PARAMETERS, "controller": CONTROLLER_PARAMETERS}
+
+
+def render(text: str) -> str:
+    """``text`` with every marked table replaced by the one the code gives."""
+    for name, specs in TABLES.items():
+        pattern = re.compile(rf"(<!-- BEGIN {name} parameters -->\n)(.*?)(<!-- END {name} "
+                             rf"parameters -->)", re.S)
+        if not pattern.search(text):
+            raise SystemExit(f"readme_tables: no '{name} parameters' markers in README.md")
+        text = pattern.sub(lambda m, s=specs: m[1] + markdown_table(s) + m[3], text)
+    return text
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="only check, write nothing")
+    args = parser.parse_args()
+    text = README.read_text(encoding="utf-8")
+    new = render(text)
+    if args.check:
+        if new != text:
+            print("README.md parameter tables are out of date: run "
+                  "python tools/readme_tables.py", file=sys.stderr)
+            return 1
+        return 0
+    README.write_text(new, encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
