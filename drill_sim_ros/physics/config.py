@@ -24,6 +24,12 @@ def _p(*args: Any, **kw: Any) -> ParamSpec:
     return ParamSpec(*args, **kw)
 
 
+def _geometry(name: str, default: float, unit: str, text: str) -> ParamSpec:
+    """A ``string.model: geometry`` dimension: a structural double >= 0."""
+    return ParamSpec(f"string.{name}", "double", default, unit, f"geometry: {text}", 0.0, INF,
+                     structural=True)
+
+
 PARAMETERS: tuple[ParamSpec, ...] = (
     _p("rate_hz", "double", 1000.0, "Hz", "physics step rate (step size 1/rate_hz)",
        1.0, 100000.0, structural=True),
@@ -38,26 +44,17 @@ PARAMETERS: tuple[ParamSpec, ...] = (
        "lumped: N relative (spring-parallel) dampers", structural=True),
     _p("string.ground_damping", "double_array", [18.0, 18.0], "N*m*s/rad",
        "lumped: N+1 absolute dampers to ground (b of eq. (6))", structural=True),
-    _p("string.length", "double", 2500.0, "m", "geometry: drill-pipe length L1",
-       0.0, INF, structural=True),
-    _p("string.pipe_outer_diameter", "double", 0.127, "m", "geometry: pipe outer diameter",
-       0.0, INF, structural=True),
-    _p("string.pipe_inner_diameter", "double", 0.108, "m", "geometry: pipe inner diameter",
-       0.0, INF, structural=True),
-    _p("string.collar_length", "double", 428.9, "m", "geometry: drill-collar length L2",
-       0.0, INF, structural=True),
-    _p("string.collar_outer_diameter", "double", 0.180, "m",
-       "geometry: collar outer diameter", 0.0, INF, structural=True),
-    _p("string.collar_inner_diameter", "double", 0.103, "m",
-       "geometry: collar inner diameter", 0.0, INF, structural=True),
-    _p("string.shear_modulus", "double", 7.96e10, "Pa", "geometry: shear modulus G",
-       0.0, INF, structural=True),
-    _p("string.density", "double", 7800.0, "kg/m^3", "geometry: steel density rho",
-       0.0, INF, structural=True),
-    _p("string.bit_inertia", "double", 1.0, "kg*m^2", "geometry: bit inertia J_bit",
-       0.0, INF, structural=True),
-    _p("string.damping_per_length", "double", 0.0216, "N*m*s/rad/m",
-       "geometry: viscous damping per metre b_f (eq. (2))", 0.0, INF, structural=True),
+    _geometry("length", 2500.0, "m", "drill-pipe length L1"),
+    _geometry("pipe_outer_diameter", 0.127, "m", "pipe outer diameter"),
+    _geometry("pipe_inner_diameter", 0.108, "m", "pipe inner diameter"),
+    _geometry("collar_length", 428.9, "m", "drill-collar length L2"),
+    _geometry("collar_outer_diameter", 0.180, "m", "collar outer diameter"),
+    _geometry("collar_inner_diameter", 0.103, "m", "collar inner diameter"),
+    _geometry("shear_modulus", 7.96e10, "Pa", "shear modulus G"),
+    _geometry("density", 7800.0, "kg/m^3", "steel density rho"),
+    _geometry("bit_inertia", 1.0, "kg*m^2", "bit inertia J_bit"),
+    _geometry("damping_per_length", 0.0216, "N*m*s/rad/m",
+              "viscous damping per metre b_f (eq. (2))"),
     _p("string.elements", "integer", 1, "", "geometry: number of pipe elements N",
        1, 2000, structural=True),
     # Top drive.
