@@ -30,6 +30,27 @@ class Chain:
         """Number of springs N."""
         return len(self.stiffness)
 
+    def linear_rate(self, kp: float = 0.0, ki: float = 0.0) -> float:
+        """|lambda|max of the linearised free chain (1/s), with a PI speed loop of gains
+        ``kp`` (N·m·s/rad) and ``ki`` (N·m/rad) on the top drive when either is > 0; inf if
+        it is not finite. Cached per gains: an eigenvalue problem of size 2(N+1) is solved
+        once per chain and drive, never per command."""
+        key = (kp, ki)
+        cache = self.__dict__.setdefault("_rates", {})
+        if key not in cache:
+            a = system_matrix(self.inertia, self.stiffness, self.damping, self.ground_damping)
+            if kp > 0.0 or ki > 0.0:
+                n = len(self.inertia)
+                a = np.pad(a, ((0, 1), (0, 1)))
+                a[n, n] -= kp / self.inertia[0]
+                a[n, 2 * n] = ki / self.inertia[0]
+                a[2 * n, n] = -1.0
+            with np.errstate(all="ignore"):
+                finite = bool(np.isfinite(a).all())
+                rate = float(np.max(np.abs(np.linalg.eigvals(a)))) if finite else math.inf
+            cache[key] = rate if math.isfinite(rate) else math.inf
+        return cache[key]
+
     def as_dict(self) -> dict[str, list[float]]:
         """Plain lists, as ``drill-sim params`` prints them."""
         return {
@@ -61,6 +82,25 @@ def chain_from_lumped(inertia: Sequence[float], stiffness: Sequence[float],
                 raise ConfigError(name, f"value {i} must be {need}, got {value:g}")
     return Chain(np.array(inertia, dtype=float), np.array(stiffness, dtype=float),
                  np.array(damping, dtype=float), np.array(ground_damping, dtype=float))
+
+
+def system_matrix(inertia: np.ndarray, stiffness: np.ndarray, damping: np.ndarray,
+                  ground: np.ndarray) -> np.ndarray:
+    """Linear part of the free chain's dynamics, d[phi, w]/dt = A [phi, w] (1/s)."""
+    n = len(inertia)
+    k_mat = np.zeros((n, n))
+    c_mat = np.diag(np.asarray(ground, dtype=float))
+    for i, (k, c) in enumerate(zip(stiffness, damping, strict=True)):
+        for mat, v in ((k_mat, k), (c_mat, c)):
+            mat[i, i] += v
+            mat[i + 1, i + 1] += v
+            mat[i, i + 1] -= v
+            mat[i + 1, i] -= v
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -k_mat / inertia[:, None]
+    a[n:, n:] = -c_mat / inertia[:, None]
+    return a
 
 
 def polar_moment(outer: float, inner: float) -> float:

@@ -7,7 +7,8 @@ file at all the defaults are the paper's case (Table 1 text values, top drive at
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,8 +17,18 @@ from .chain import Chain, chain_from_geometry, chain_from_lumped
 from .drive import DRIVE_MODES, DriveParams
 from .errors import ConfigError
 from .friction import FrictionParams
+from .integrator import MAX_H_LAMBDA, substeps
 
 __all__ = ["PARAMETERS", "SPECS", "ConfigError", "ParamSpec", "RigConfig", "validate_values"]
+
+
+#: Upper bounds that keep every state finite for any accepted input (a large top drive has
+#: about 1e5 N·m and 20 rad/s; a heavy string puts about 1e6 N on the bit).
+MAX_TORQUE = 1.0e8  # N·m: torque limit, friction torques
+MAX_SPEED = 1.0e4  # rad/s: speed setpoints
+MAX_WOB = 1.0e8  # N: weight on bit
+#: Most RK4 substeps one physics step may need (the step's work is bounded by it).
+MAX_SUBSTEPS = 10_000
 
 
 def _p(*args: Any, **kw: Any) -> ParamSpec:
@@ -66,33 +77,29 @@ PARAMETERS: tuple[ParamSpec, ...] = (
        -INF, INF),
     _p("drive.torque", "double", 0.0, "N*m", "initial motor torque command (torque mode)",
        -INF, INF),
-    _p("drive.kp", "double", 38000.0, "N*m*s/rad", "pi_speed: proportional gain", 0.0, INF),
-    _p("drive.ki", "double", 100000.0, "N*m/rad", "pi_speed: integral gain", 0.0, INF),
+    _p("drive.kp", "double", 38000.0, "N*m*s/rad", "pi_speed: proportional gain", 0.0, 1e9),
+    _p("drive.ki", "double", 100000.0, "N*m/rad", "pi_speed: integral gain", 0.0, 1e10),
     _p("drive.torque_limit", "double", 100000.0, "N*m",
-       "motor torque limit |M|; larger torque commands are rejected",
-       0.0, INF),
+       "motor torque limit |M|; larger torque commands are rejected", 0.0, MAX_TORQUE),
     _p("drive.max_speed", "double", 100.0, "rad/s",
-       "largest accepted |speed setpoint| (larger ones are rejected)",
-       0.0, INF),
+       "largest accepted |speed setpoint| (larger ones are rejected)", 0.0, MAX_SPEED),
     # Bit friction, eqs (4)-(5).
     _p("friction.static_torque", "double", 57950.0, "N*m", "Ma: static friction torque",
-       0.0, INF),
+       0.0, MAX_TORQUE),
     _p("friction.coulomb_torque", "double", 37000.0, "N*m",
-       "M0: Coulomb friction torque (<= Ma)",
-       0.0, INF),
+       "M0: Coulomb friction torque (<= Ma)", 0.0, MAX_TORQUE),
     _p("friction.stribeck_speed", "double", 1.0, "rad/s", "ws: Stribeck speed (> 0)",
        0.0, INF),
     _p("friction.stribeck_exponent", "double", 1.0, "", "sigma: Stribeck exponent (eq. (5))",
        0.1, 4.0),
     _p("friction.bit_radius", "double", 0.0, "m",
-       "R > 0: friction from WOB, Ma = mu_s*R*WOB, M0 = mu_c*R*WOB", 0.0, INF),
+       "R > 0: friction from WOB, Ma = mu_s*R*WOB, M0 = mu_c*R*WOB", 0.0, 10.0),
     _p("friction.static_coefficient", "double", 0.8, "", "mu_s (with bit_radius > 0)",
-       0.0, INF),
+       0.0, 10.0),
     _p("friction.coulomb_coefficient", "double", 0.5, "", "mu_c (with bit_radius > 0; <= mu_s)",
-       0.0, INF),
+       0.0, 10.0),
     _p("friction.wob", "double", 100000.0, "N",
-       "weight on bit (with bit_radius > 0; also the cmd_wob topic)",
-       0.0, INF),
+       "weight on bit (with bit_radius > 0; also the cmd_wob topic)", 0.0, MAX_WOB),
     # The rig node's own (validated here so that drill-sim and the node agree on a file).
     _p("publish_rate_hz", "double", 100.0, "Hz",
        "output publish rate; must divide rate_hz into whole steps",
@@ -110,6 +117,20 @@ PARAMETERS: tuple[ParamSpec, ...] = (
 SPECS: dict[str, ParamSpec] = {spec.name: spec for spec in PARAMETERS}
 _GEOMETRY = [s.name for s in PARAMETERS if s.name.startswith("string.") and s.kind != "double_array"
              and s.name != "string.model"]
+
+
+#: Parameters behind each term of the substep count, the likeliest culprit first.
+_FRICTION_TERM = ("friction.stribeck_speed", "friction.static_torque", "friction.coulomb_torque",
+                  "friction.stribeck_exponent", "friction.wob", "friction.bit_radius",
+                  "friction.static_coefficient", "friction.coulomb_coefficient",
+                  "string.inertia", "string.bit_inertia", "rate_hz")
+_CHAIN_TERM = ("string.stiffness", "string.inertia", "string.damping", "string.ground_damping",
+               "string.elements", "string.length", "string.shear_modulus", "string.density",
+               "string.pipe_outer_diameter", "string.pipe_inner_diameter",
+               "string.collar_length", "string.collar_outer_diameter",
+               "string.collar_inner_diameter", "string.bit_inertia",
+               "string.damping_per_length", "drive.inertia", "rate_hz")
+_PI_TERM = ("drive.kp", "drive.ki")
 
 
 def validate_values(values: Mapping[str, Any]) -> dict[str, Any]:
@@ -135,14 +156,45 @@ class RigConfig:
     def from_params(cls, params: Mapping[str, Any] | None = None) -> RigConfig:
         """Defaults overridden by ``params`` (flat ROS names); raises ConfigError."""
         values = {spec.name: spec.default for spec in PARAMETERS}
-        values.update(validate_values(params or {}))
-        return cls._build(values)
+        given = validate_values(params or {})
+        values.update(given)
+        return cls._build(values, given)
 
     def with_updates(self, params: Mapping[str, Any]) -> RigConfig:
         """A copy with some values changed, re-validated as a whole."""
         values = dict(self.values)
-        values.update(validate_values(params))
-        return self._build(values)
+        given = validate_values(params)
+        values.update(given)
+        same_chain = all(values[s.name] == self.values[s.name] for s in PARAMETERS
+                         if s.structural and s.name.startswith(("string.", "drive.inertia")))
+        return self._build(values, given, self.chain if same_chain else None)
+
+    def substeps(self, wob: float | None = None, name: str | None = None,
+                 changed: Iterable[str] = ()) -> int:
+        """RK4 substeps per step at weight on bit ``wob`` (N; default ``friction.wob``):
+        enough for the fastest linear mode (chain and PI loop) and the Stribeck slope of
+        eq. (5) at the bit. More than MAX_SUBSTEPS (or a rate that is not finite) is a
+        ConfigError naming ``name``, else the changed parameter or the dominant term's."""
+        f = self.friction
+        static, coulomb = f.torques(self.values["friction.wob"] if wob is None else wob)
+        pi = self.drive.mode == "pi_speed"
+        linear = self.chain.linear_rate(self.drive.kp, self.drive.ki) if pi else \
+            self.chain.linear_rate()
+        inertia = self.chain.inertia[-1]
+        slope = (static - coulomb) * max(1.0, f.stribeck_exponent) / f.stribeck_speed / inertia
+        need = (linear + slope) / self.rate_hz / MAX_H_LAMBDA
+        if math.isfinite(static) and math.isfinite(need) and need <= MAX_SUBSTEPS:
+            return substeps(1.0 / self.rate_hz, linear + slope)
+        term, group = (("the Stribeck slope (Ma - M0)/(ws J_bit)", _FRICTION_TERM)
+                       if not slope <= linear else
+                       ("the stiffest torsional mode", _CHAIN_TERM) if not pi
+                       else ("the chain with the PI loop", _PI_TERM + _CHAIN_TERM))
+        culprit = name or next((n for n in changed if n in group), None) or group[0]
+        if self.values["string.model"] == "geometry" and culprit == "string.stiffness":
+            culprit = "string.elements"
+        rate = max(linear, slope)
+        raise ConfigError(culprit, f"needs {need:.3g} RK4 substeps per {1e3 / self.rate_hz:g} "
+                                   f"ms step (limit {MAX_SUBSTEPS}): {term} is {rate:.3g} 1/s")
 
     def structural_differences(self, other: RigConfig) -> list[str]:
         """Names of structural parameters whose values differ from ``other``'s."""
@@ -150,11 +202,15 @@ class RigConfig:
                 if s.structural and self.values[s.name] != other.values[s.name]]
 
     @classmethod
-    def _build(cls, v: dict[str, Any]) -> RigConfig:
-        if v["string.model"] == "lumped":
+    def _build(cls, v: dict[str, Any], given: Iterable[str] = (),
+               chain: Chain | None = None) -> RigConfig:
+        """Derive the model from the values ``v``; ``given`` names the values the caller
+        set (errors name them first); ``chain`` is reused when its parameters are unchanged
+        (it caches its eigenvalues)."""
+        if chain is None and v["string.model"] == "lumped":
             chain = chain_from_lumped(v["string.inertia"], v["string.stiffness"],
                                       v["string.damping"], v["string.ground_damping"])
-        else:
+        elif chain is None:
             chain = chain_from_geometry(**{n.split(".", 1)[1]: v[n] for n in _GEOMETRY},
                                         drive_inertia=v["drive.inertia"])
         friction = FrictionParams(
@@ -181,4 +237,6 @@ class RigConfig:
         if abs(round(rate / publish) * publish - rate) > 1e-9 * rate:
             raise ConfigError("publish_rate_hz", f"must divide rate_hz = {rate:g} Hz into whole "
                                                  f"steps, got {publish:g}")
-        return cls(values=v, chain=chain, friction=friction, drive=drive)
+        config = cls(values=v, chain=chain, friction=friction, drive=drive)
+        config.substeps(changed=given)  # the work per step stays bounded
+        return config

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 from .drive import IDEAL_SPEED, PI_SPEED, TORQUE
@@ -40,6 +39,7 @@ F_STATIC, F_COULOMB, F_WS, F_SIGMA = range(4)
 C_KP, C_KI, C_LIMIT, C_SPEED, C_TORQUE, C_JUMP = range(6)
 N_CTL = 6
 MAX_EVENTS_PER_SUBSTEP = 8
+MAX_H_LAMBDA = 0.5  # RK4 substep h times the fastest rate |lambda|: stable and accurate
 THETA_TOLERANCE = 1e-13
 
 
@@ -246,25 +246,6 @@ def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, ns
     return mode
 
 
-def system_matrix(inertia: np.ndarray, stiffness: np.ndarray, damping: np.ndarray,
-                  ground: np.ndarray) -> np.ndarray:
-    """Linear part of the free chain's dynamics, d[phi, w]/dt = A [phi, w] (1/s)."""
-    n = len(inertia)
-    k_mat = np.zeros((n, n))
-    c_mat = np.diag(np.asarray(ground, dtype=float))
-    for i, (k, c) in enumerate(zip(stiffness, damping, strict=True)):
-        for mat, v in ((k_mat, k), (c_mat, c)):
-            mat[i, i] += v
-            mat[i + 1, i + 1] += v
-            mat[i, i + 1] -= v
-            mat[i + 1, i] -= v
-    a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.eye(n)
-    a[n:, :n] = -k_mat / inertia[:, None]
-    a[n:, n:] = -c_mat / inertia[:, None]
-    return a
-
-
-def substeps(dt: float, spectral_radius: float, max_h_lambda: float = 0.5) -> int:
-    """RK4 substeps per step so that h·|lambda|max <= ``max_h_lambda`` (stable, accurate)."""
-    return max(1, math.ceil(dt * spectral_radius / max_h_lambda))
+def substeps(dt: float, spectral_radius: float) -> int:
+    """RK4 substeps per step so that h·|lambda|max <= MAX_H_LAMBDA (stable, accurate)."""
+    return max(1, math.ceil(dt * spectral_radius / MAX_H_LAMBDA))

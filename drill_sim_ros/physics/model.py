@@ -18,8 +18,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .config import RigConfig
-from .errors import ConfigError
+from .config import MAX_WOB, RigConfig
+from .errors import ConfigError, StateError
 from .integrator import (
     C_KI,
     C_KP,
@@ -31,8 +31,6 @@ from .integrator import (
     OUTPUT_FIELDS,
     advance,
     bit_load,
-    substeps,
-    system_matrix,
     write_outputs,
 )
 
@@ -89,6 +87,7 @@ class RigModel:
             self._x[self._n: 2 * self._n] = speeds
         self._work = np.zeros((8, len(self._x)))
         self.step_count = 0
+        self.fault = ""  # why stepping stopped (a non-finite state), "" while healthy
         self.apply(cfg)
         self._ctl[C_SPEED] = cfg.values["drive.speed_setpoint"]
         self._ctl[C_TORQUE] = cfg.values["drive.torque"]
@@ -109,6 +108,7 @@ class RigModel:
             if changed:
                 raise ConfigError(changed[0], "cannot change while running; needs a reset")
         self.config = config
+        self.fault = ""
         drive = config.drive
         self._drive = drive.code
         self._ctl[C_KP] = drive.kp
@@ -119,45 +119,38 @@ class RigModel:
         if hasattr(self, "_wob"):
             self._set_friction()
 
-    def _set_friction(self) -> None:
+    def _set_friction(self, nsub: int | None = None) -> None:
+        """Friction torques at the current WOB and the substeps they need (validated)."""
         fp = self.config.friction
+        self.nsub = self.config.substeps(self._wob) if nsub is None else nsub
         static, coulomb = fp.torques(self._wob)
         self._fr = np.array([static, coulomb, fp.stribeck_speed, fp.stribeck_exponent])
-        self.nsub = self._substeps()
-
-    def _substeps(self) -> int:
-        """From the highest rate of the linearised system: chain, PI loop, Stribeck slope."""
-        cfg, chain = self.config, self.config.chain
-        a = system_matrix(*self._arrays)
-        if cfg.drive.mode == "pi_speed":
-            n = self._n
-            a = np.pad(a, ((0, 1), (0, 1)))
-            a[n, n] -= cfg.drive.kp / chain.inertia[0]
-            a[n, 2 * n] = cfg.drive.ki / chain.inertia[0]
-            a[2 * n, n] = -1.0
-        radius = float(np.max(np.abs(np.linalg.eigvals(a))))
-        static, coulomb = self._fr[0], self._fr[1]
-        slope = (static - coulomb) * max(1.0, self._fr[3]) / self._fr[2] / chain.inertia[-1]
-        return substeps(self.dt, radius + slope)
 
     # ----------------------------------------------------------------- commands
     def command(self, commands: Commands) -> None:
-        """Set the commands for the following steps; out-of-range values raise ConfigError."""
+        """Set the commands for the following steps. Every value is checked first: an
+        out-of-range one raises ConfigError and changes nothing."""
         drive = self.config.drive
-        if commands.speed_setpoint is not None:
-            _finite("cmd_speed", commands.speed_setpoint)
-            drive.check_speed("cmd_speed", commands.speed_setpoint)
-            self._ctl[C_SPEED] = commands.speed_setpoint
-        if commands.torque is not None:
-            _finite("cmd_torque", commands.torque)
-            drive.check_torque("cmd_torque", commands.torque)
-            self._ctl[C_TORQUE] = commands.torque
-        if commands.wob is not None:
-            _finite("cmd_wob", commands.wob)
-            if commands.wob < 0.0:
-                raise ConfigError("cmd_wob", f"must be >= 0 N, got {commands.wob:g}")
-            self._wob = commands.wob
-            self._set_friction()
+        speed, torque, wob = commands.speed_setpoint, commands.torque, commands.wob
+        if speed is not None:
+            _finite("cmd_speed", speed)
+            drive.check_speed("cmd_speed", speed)
+        if torque is not None:
+            _finite("cmd_torque", torque)
+            drive.check_torque("cmd_torque", torque)
+        nsub = None
+        if wob is not None and wob != self._wob:
+            _finite("cmd_wob", wob)
+            if not 0.0 <= wob <= MAX_WOB:
+                raise ConfigError("cmd_wob", f"must be in [0, {MAX_WOB:g}] N, got {wob:g}")
+            nsub = self.config.substeps(wob, name="cmd_wob")
+        if speed is not None:
+            self._ctl[C_SPEED] = speed
+        if torque is not None:
+            self._ctl[C_TORQUE] = torque
+        if nsub is not None:
+            self._wob = wob
+            self._set_friction(nsub)
 
     @property
     def speed_setpoint(self) -> float:
@@ -204,9 +197,20 @@ class RigModel:
         return out
 
     def _advance(self, n_steps: int, every: int, out: np.ndarray) -> None:
-        self._mode = advance(self._x, self._mode, *self._arrays, self._fr, self._drive,
-                             self._ctl, self.dt, self.nsub, n_steps, every, self.step_count,
-                             out, self._work)
+        """Integrate; a non-finite state or output is never handed out: the state goes back
+        to the last finite one and StateError says when it happened."""
+        if self.fault:
+            raise StateError(self.fault)
+        before = self._x.copy()
+        mode = advance(self._x, self._mode, *self._arrays, self._fr, self._drive, self._ctl,
+                       self.dt, self.nsub, n_steps, every, self.step_count, out, self._work)
+        if not (np.isfinite(self._x).all() and np.isfinite(out).all()):
+            self._x[:] = before
+            self.fault = (f"the state stopped being finite between t = {self.time:.6g} s and "
+                          f"{(self.step_count + n_steps) * self.dt:.6g} s; stepping stopped "
+                          f"(reset or change a parameter)")
+            raise StateError(self.fault)
+        self._mode = mode
         self.step_count += n_steps
 
     def outputs(self) -> Outputs:
