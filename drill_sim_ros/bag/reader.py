@@ -20,52 +20,20 @@ import zlib
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, BinaryIO, NamedTuple
 
-from . import mcap_format as mf
 from . import qos as qos_mod
+from . import records as rec
 from .errors import BagError
 from .metadata import METADATA_FILENAME, load_metadata
+from .records import Channel, Schema
 
 __all__ = ["BagMessage", "BagReader", "McapFileInfo", "TopicInfo", "scan_mcap"]
 
-_FIELDS = mf.MESSAGE_FIELDS
-_HEAD = mf.RECORD_HEAD
-
-
-class TopicInfo(NamedTuple):
-    """What a bag knows about one topic."""
-
-    type: str
-    offered_qos_profiles: list[dict[str, Any]]
-    message_count: int = 0
-    type_description_hash: str = ""
-    serialization_format: str = "cdr"
-
-
-class BagMessage(NamedTuple):
-    topic: str
-    type_name: str
-    data: bytes
-    log_time_ns: int
-    publish_time_ns: int
-
-
-@dataclass
-class Channel:
-    id: int
-    schema_id: int
-    topic: str
-    message_encoding: str
-    metadata: dict[str, str]
-
-
-@dataclass
-class Schema:
-    id: int
-    name: str
-    encoding: str
-    data: bytes
+_HEAD = rec.RECORD_HEAD
+_HEAD_SIZE = _HEAD.size
+_FIELDS = rec.MESSAGE_FIELDS
+_OP = rec.Opcode
 
 
 @dataclass
@@ -78,8 +46,8 @@ class ChunkRef:
     uncompressed_size: int
     compression: str | None
     crc: int
-    start: int
-    end: int
+    start: int  # earliest log time, ns
+    end: int  # latest log time, ns
     channel_counts: dict[int, int] | None = None
 
 
@@ -88,7 +56,7 @@ class McapFileInfo:
     """The result of scanning (or reading the summary of) one MCAP file."""
 
     path: Path
-    size: int
+    size: int  # bytes
     profile: str = ""
     library: str = ""
     schemas: dict[int, Schema] = field(default_factory=dict)
@@ -105,6 +73,11 @@ class McapFileInfo:
 
     def topic_of(self, channel_id: int) -> str:
         return self.channels[channel_id].topic
+
+
+def scan_mcap(path: str | os.PathLike[str], file_index: int = 0) -> McapFileInfo:
+    """Summary or scan of one MCAP file (BagError if it is not a readable MCAP file)."""
+    return _Scanner(Path(path), file_index).run()
 
 
 def _decompress(compression: str, data: bytes, size: int, where: str) -> bytes:
@@ -130,19 +103,55 @@ def _decompress(compression: str, data: bytes, size: int, where: str) -> bytes:
     return out
 
 
-def _parse_schema(content: bytes) -> Schema:
-    cur = mf.Cursor(content)
-    return Schema(cur.u16(), cur.string(), cur.string(), cur.byte_array())
+def _verify(path: Path, chunk: ChunkRef, data: bytes) -> bytes:
+    """Decompress a chunk's stored records and check their CRC-32 (0: not recorded)."""
+    where = f"{path}"
+    raw = _decompress(chunk.compression or "", data, chunk.uncompressed_size, where)
+    if chunk.crc and zlib.crc32(raw) != chunk.crc:
+        raise BagError(f"{where}: chunk CRC mismatch (corrupt data)")
+    return raw
 
 
-def _parse_channel(content: bytes) -> Channel:
-    cur = mf.Cursor(content)
-    return Channel(cur.u16(), cur.u16(), cur.string(), cur.string(), cur.string_map())
+def chunk_records(fh: BinaryIO, path: Path, chunk: ChunkRef, short: str) -> bytes:
+    """The uncompressed, CRC-checked records of ``chunk``, read from the open file ``fh``;
+    ``short`` is the BagError text (after the path) when the file ends inside it."""
+    fh.seek(chunk.offset)
+    data = fh.read(chunk.size)
+    if len(data) != chunk.size:
+        raise BagError(f"{path}: {short}")
+    if chunk.compression is not None:
+        data = _verify(path, chunk, data)
+    return data
 
 
-def _parse_metadata_record(content: bytes) -> tuple[str, dict[str, str]]:
-    cur = mf.Cursor(content)
-    return cur.string(), cur.string_map()
+def iter_messages(raw: bytes) -> Iterator[tuple[int, int, int, bytes]]:
+    """(channel_id, log_time, publish_time, data) of the Message records in ``raw``
+    (ValueError if a record overruns it)."""
+    p = 0
+    size = len(raw)
+    unpack_head = _HEAD.unpack_from
+    unpack_fields = _FIELDS.unpack_from
+    while p + 9 <= size:
+        opcode, length = unpack_head(raw, p)
+        body = p + 9
+        p = body + length
+        if p > size:
+            raise ValueError("record overruns its chunk")
+        if opcode == 5:  # Opcode.MESSAGE; 22 = MESSAGE_FIELDS.size (literals: hot loop)
+            channel_id, _seq, log_time, pub = unpack_fields(raw, body)
+            yield channel_id, log_time, pub, raw[body + 22 : p]
+
+
+def verify_file(info: McapFileInfo) -> None:
+    """Decompress and check (CRC, record framing) every chunk of one file; BagError if not."""
+    with open(info.path, "rb") as fh:
+        for chunk in info.chunks:
+            data = chunk_records(fh, info.path, chunk, "chunk extends past the end of the file")
+            try:
+                for _ in iter_messages(data):
+                    pass
+            except (ValueError, struct.error):
+                raise BagError(f"{info.path}: malformed records inside a chunk") from None
 
 
 class _Scanner:
@@ -178,26 +187,27 @@ class _Scanner:
         return self.fh.read(size)
 
     def _header(self) -> None:
-        head = self._read(0, 8 + 9)
-        if len(head) < 8 or head[:8] != mf.MAGIC:
+        magic = len(rec.MAGIC)
+        head = self._read(0, magic + _HEAD_SIZE)
+        if len(head) < magic or head[:magic] != rec.MAGIC:
             if not head:
                 raise BagError(f"{self.path}: empty file, not an MCAP bag")
             raise BagError(f"{self.path}: not an MCAP file (bad magic)")
-        if len(head) < 17:
-            self._truncated(8)
+        content_start = magic + _HEAD_SIZE
+        if len(head) < content_start:
+            self._truncated(magic)
             self.data_start = self.size
             return
-        opcode, length = _HEAD.unpack_from(head, 8)
-        if opcode != mf.OP_HEADER:
+        opcode, length = _HEAD.unpack_from(head, magic)
+        if opcode != _OP.HEADER:
             raise BagError(f"{self.path}: MCAP file does not start with a Header record")
-        if 17 + length > self.size:
-            self._truncated(8)
+        if content_start + length > self.size:
+            self._truncated(magic)
             self.data_start = self.size
             return
-        cur = mf.Cursor(self._read(17, length))
-        self.info.profile = cur.string()
-        self.info.library = cur.string()
-        self.data_start = 17 + length
+        header = rec.Header.parse(self._read(content_start, length))
+        self.info.profile, self.info.library = header.profile, header.library
+        self.data_start = content_start + length
 
     def _truncated(self, good_until: int) -> None:
         info = self.info
@@ -212,16 +222,16 @@ class _Scanner:
     # ---------------------------------------------------------------- summary path
 
     def _read_summary(self) -> bool:
-        if self.size < self.data_start + mf.FOOTER_TOTAL:
+        if self.size < self.data_start + rec.FOOTER_TOTAL:
             return False
-        tail = self._read(self.size - mf.FOOTER_TOTAL, mf.FOOTER_TOTAL)
-        if tail[-8:] != mf.MAGIC:
+        footer_start = self.size - rec.FOOTER_TOTAL
+        tail = self._read(footer_start, rec.FOOTER_TOTAL)
+        if tail[-len(rec.MAGIC) :] != rec.MAGIC:
             return False
         opcode, length = _HEAD.unpack_from(tail, 0)
-        if opcode != mf.OP_FOOTER or length != mf.FOOTER_LENGTH:
+        if opcode != _OP.FOOTER or length != rec.FOOTER_LENGTH:
             return False
-        summary_start, _summary_offset_start, _crc = struct.unpack_from("<QQI", tail, 9)
-        footer_start = self.size - mf.FOOTER_TOTAL
+        summary_start = rec.Footer.parse(tail[_HEAD_SIZE : _HEAD_SIZE + length]).summary_start
         if summary_start == 0:
             self.data_end = footer_start
             return False  # a complete file without a summary: scan it
@@ -231,94 +241,80 @@ class _Scanner:
         info = self.info
         stats_seen = False
         pos = 0
-        chunk_indexes: list[tuple] = []
+        chunk_indexes: list[rec.ChunkIndex] = []
         while pos < len(blob):
-            if pos + 9 > len(blob):
+            if pos + _HEAD_SIZE > len(blob):
                 raise BagError(f"{self.path}: summary section is corrupt")
             opcode, length = _HEAD.unpack_from(blob, pos)
-            content = blob[pos + 9 : pos + 9 + length]
+            content = blob[pos + _HEAD_SIZE : pos + _HEAD_SIZE + length]
             if len(content) != length:
                 raise BagError(f"{self.path}: summary section is corrupt")
-            pos += 9 + length
-            if opcode == mf.OP_SCHEMA:
-                s = _parse_schema(content)
+            pos += _HEAD_SIZE + length
+            if opcode == _OP.SCHEMA:
+                s = rec.Schema.parse(content)
                 info.schemas[s.id] = s
-            elif opcode == mf.OP_CHANNEL:
-                c = _parse_channel(content)
+            elif opcode == _OP.CHANNEL:
+                c = rec.Channel.parse(content)
                 info.channels[c.id] = c
-            elif opcode == mf.OP_STATISTICS:
-                cur = mf.Cursor(content)
-                info.message_count = cur.u64()
-                cur.u16(), cur.u32(), cur.u32(), cur.u32(), cur.u32()
-                start, end = cur.u64(), cur.u64()
-                info.channel_counts = cur.u16_u64_map()
-                if info.message_count:
-                    info.start_ns, info.end_ns = start, end
+            elif opcode == _OP.STATISTICS:
+                stats = rec.Statistics.parse(content)
+                info.message_count = stats.message_count
+                info.channel_counts = stats.channel_message_counts
+                if stats.message_count:
+                    info.start_ns, info.end_ns = stats.message_start_time, stats.message_end_time
                 stats_seen = True
-            elif opcode == mf.OP_CHUNK_INDEX:
-                cur = mf.Cursor(content)
-                start, end, offset, chunk_length = cur.u64(), cur.u64(), cur.u64(), cur.u64()
-                index_offsets = cur.u16_u64_map()
-                index_length = cur.u64()
-                compression = cur.string()
-                compressed, uncompressed = cur.u64(), cur.u64()
-                chunk_indexes.append(
-                    (start, end, offset, chunk_length, compression, compressed, uncompressed)
-                )
-                del index_offsets, index_length
-            elif opcode == mf.OP_METADATA_INDEX:
-                cur = mf.Cursor(content)
-                offset, rec_length = cur.u64(), cur.u64()
-                if cur.string() == "rosbag2":
-                    rec = self._read(offset, rec_length)
-                    if len(rec) == rec_length and rec[0] == mf.OP_METADATA:
-                        name, meta = _parse_metadata_record(rec[9:])
-                        if name == "rosbag2":
-                            info.rosbag2_metadata = meta.get("serialized_metadata")
-            elif opcode == mf.OP_SUMMARY_OFFSET:
-                continue
+            elif opcode == _OP.CHUNK_INDEX:
+                chunk_indexes.append(rec.ChunkIndex.parse(content))
+            elif opcode == _OP.METADATA_INDEX:
+                self._metadata_at(rec.MetadataIndex.parse(content))
         if not chunk_indexes and (info.message_count or not stats_seen):
             # no chunk index to locate the messages with: scan the data section
             self.data_end = summary_start
             info.message_count, info.channel_counts = 0, {}
             info.start_ns = info.end_ns = None
             return False
-        for start, end, offset, chunk_length, compression, compressed, uncompressed in sorted(
-            chunk_indexes, key=lambda c: c[2]
-        ):
-            fixed = self._read(offset, 9 + 32)
-            if len(fixed) < 41 or fixed[0] != mf.OP_CHUNK:
-                raise BagError(f"{self.path}: chunk index points at no chunk (corrupt)")
-            (crc,) = struct.unpack_from("<I", fixed, 9 + 24)
-            data_offset = offset + 9 + 28 + 4 + len(compression.encode()) + 8
-            if data_offset + compressed > offset + chunk_length:
-                raise BagError(f"{self.path}: chunk index and chunk disagree (corrupt)")
-            info.chunks.append(
-                ChunkRef(
-                    self.file_index,
-                    data_offset,
-                    compressed,
-                    uncompressed,
-                    compression,
-                    crc,
-                    start,
-                    end,
-                )
-            )
+        for index in sorted(chunk_indexes, key=lambda c: c.chunk_start_offset):
+            info.chunks.append(self._chunk_of_index(index))
         info.has_summary = True
         if not stats_seen:
             self._counts_from_chunks()
         return True
 
+    def _metadata_at(self, index: rec.MetadataIndex) -> None:
+        if index.name != "rosbag2":
+            return
+        raw = self._read(index.offset, index.length)
+        if len(raw) == index.length and raw[0] == _OP.METADATA:
+            meta = rec.Metadata.parse(raw[_HEAD_SIZE:])
+            if meta.name == "rosbag2":
+                self.info.rosbag2_metadata = meta.metadata.get("serialized_metadata")
+
+    def _chunk_of_index(self, index: rec.ChunkIndex) -> ChunkRef:
+        """Locate the stored records of the chunk a Chunk Index points at (its CRC is only
+        in the Chunk record, so read the chunk's fields up to its records)."""
+        offset = index.chunk_start_offset
+        data_offset = offset + _HEAD_SIZE + rec.Chunk.records_offset(index.compression)
+        head = self._read(offset, data_offset - offset)
+        if len(head) < data_offset - offset or head[0] != _OP.CHUNK:
+            raise BagError(f"{self.path}: chunk index points at no chunk (corrupt)")
+        if data_offset + index.compressed_size > offset + index.chunk_length:
+            raise BagError(f"{self.path}: chunk index and chunk disagree (corrupt)")
+        chunk = rec.Chunk.parse_head(head[_HEAD_SIZE:])[0]
+        return ChunkRef(
+            self.file_index,
+            data_offset,
+            index.compressed_size,
+            index.uncompressed_size,
+            index.compression,
+            chunk.uncompressed_crc,
+            index.message_start_time,
+            index.message_end_time,
+        )
+
     def _counts_from_chunks(self) -> None:
         for chunk in self.info.chunks:
-            self._count_chunk(chunk, self._chunk_bytes(chunk))
-
-    def _chunk_bytes(self, chunk: ChunkRef) -> bytes:
-        raw = self._read(chunk.offset, chunk.size)
-        if len(raw) != chunk.size:
-            raise BagError(f"{self.path}: chunk extends past the end of the file (corrupt)")
-        return _verify(self.path, chunk, raw)
+            short = "chunk extends past the end of the file (corrupt)"
+            self._count_chunk(chunk, chunk_records(self.fh, self.path, chunk, short))
 
     # ---------------------------------------------------------------- scan path
 
@@ -331,45 +327,46 @@ class _Scanner:
         fh = self.fh
         while pos < end:
             fh.seek(pos)
-            head = fh.read(9)
-            if len(head) < 9:
+            head = fh.read(_HEAD_SIZE)
+            if len(head) < _HEAD_SIZE:
                 self._truncated(pos)
                 break
             opcode, length = _HEAD.unpack(head)
-            if pos + 9 + length > end:
+            next_pos = pos + _HEAD_SIZE + length
+            if next_pos > end:
                 self._truncated(pos)
                 break
-            if opcode == mf.OP_MESSAGE:
-                if length < 22:
+            if opcode == _OP.MESSAGE:
+                if length < _FIELDS.size:
                     raise BagError(f"{self.path}: malformed message record at byte {pos}")
-                channel_id, _seq, log_time, _pub = _FIELDS.unpack(fh.read(22))
+                channel_id, _seq, log_time, _pub = _FIELDS.unpack(fh.read(_FIELDS.size))
                 if run is None:
                     run = ChunkRef(self.file_index, pos, 0, 0, None, 0, log_time, log_time, {})
-                run.size = pos + 9 + length - run.offset
+                run.size = next_pos - run.offset
                 run.start = min(run.start, log_time)
                 run.end = max(run.end, log_time)
                 run.channel_counts[channel_id] = run.channel_counts.get(channel_id, 0) + 1
-                pos += 9 + length
+                pos = next_pos
                 continue
             if run is not None:
                 info.chunks.append(run)
                 run = None
-            if opcode == mf.OP_DATA_END or opcode == mf.OP_FOOTER:
+            if opcode == _OP.DATA_END or opcode == _OP.FOOTER:
                 break
             content = fh.read(length)
-            if opcode == mf.OP_SCHEMA:
-                s = _parse_schema(content)
+            if opcode == _OP.SCHEMA:
+                s = rec.Schema.parse(content)
                 info.schemas.setdefault(s.id, s)
-            elif opcode == mf.OP_CHANNEL:
-                c = _parse_channel(content)
+            elif opcode == _OP.CHANNEL:
+                c = rec.Channel.parse(content)
                 info.channels.setdefault(c.id, c)
-            elif opcode == mf.OP_CHUNK:
+            elif opcode == _OP.CHUNK:
                 self._scan_chunk(pos, content)
-            elif opcode == mf.OP_METADATA:
-                name, meta = _parse_metadata_record(content)
-                if name == "rosbag2":
-                    info.rosbag2_metadata = meta.get("serialized_metadata")
-            pos += 9 + length
+            elif opcode == _OP.METADATA:
+                meta = rec.Metadata.parse(content)
+                if meta.name == "rosbag2":
+                    info.rosbag2_metadata = meta.metadata.get("serialized_metadata")
+            pos = next_pos
         if run is not None:
             info.chunks.append(run)
         if self.data_end is None:
@@ -380,38 +377,42 @@ class _Scanner:
                 self._count(chunk.channel_counts or {}, chunk.start, chunk.end)
 
     def _scan_chunk(self, pos: int, content: bytes) -> None:
-        cur = mf.Cursor(content)
-        start, end, uncompressed, crc = mf.CHUNK_FIXED.unpack(cur.take(28))
-        compression = cur.string()
-        compressed = cur.u64()
-        data_offset = pos + 9 + cur.pos
-        if cur.pos + compressed > len(content):
+        head, records_at, stored = rec.Chunk.parse_head(content)
+        if records_at + stored > len(content):
             raise BagError(f"{self.path}: chunk at byte {pos} is malformed")
         chunk = ChunkRef(
-            self.file_index, data_offset, compressed, uncompressed, compression, crc, start, end
+            self.file_index,
+            pos + _HEAD_SIZE + records_at,
+            stored,
+            head.uncompressed_size,
+            head.compression,
+            head.uncompressed_crc,
+            head.message_start_time,
+            head.message_end_time,
         )
-        raw = _verify(self.path, chunk, content[cur.pos : cur.pos + compressed])
+        raw = _verify(self.path, chunk, content[records_at : records_at + stored])
         # schemas and channels may sit inside chunks (rosbag2's C++ writer puts them there)
         p = 0
         counts: dict[int, int] = {}
         lo, hi = None, None
         size = len(raw)
-        while p + 9 <= size:
+        while p + _HEAD_SIZE <= size:
             opcode, length = _HEAD.unpack_from(raw, p)
-            if p + 9 + length > size:
+            body = p + _HEAD_SIZE
+            if body + length > size:
                 raise BagError(f"{self.path}: record overruns its chunk at byte {pos}")
-            if opcode == mf.OP_MESSAGE:
-                channel_id, _seq, log_time, _pub = _FIELDS.unpack_from(raw, p + 9)
+            if opcode == _OP.MESSAGE:
+                channel_id, _seq, log_time, _pub = _FIELDS.unpack_from(raw, body)
                 counts[channel_id] = counts.get(channel_id, 0) + 1
                 lo = log_time if lo is None or log_time < lo else lo
                 hi = log_time if hi is None or log_time > hi else hi
-            elif opcode == mf.OP_SCHEMA:
-                s = _parse_schema(raw[p + 9 : p + 9 + length])
+            elif opcode == _OP.SCHEMA:
+                s = rec.Schema.parse(raw[body : body + length])
                 self.info.schemas.setdefault(s.id, s)
-            elif opcode == mf.OP_CHANNEL:
-                c = _parse_channel(raw[p + 9 : p + 9 + length])
+            elif opcode == _OP.CHANNEL:
+                c = rec.Channel.parse(raw[body : body + length])
                 self.info.channels.setdefault(c.id, c)
-            p += 9 + length
+            p = body + length
         if counts:
             chunk.start, chunk.end = lo, hi
             chunk.channel_counts = counts
@@ -420,9 +421,8 @@ class _Scanner:
 
     def _count_chunk(self, chunk: ChunkRef, raw: bytes) -> None:
         counts: dict[int, int] = {}
-        for channel_id, log_time, _pub, _data in _iter_messages(raw):
+        for channel_id, _log_time, _pub, _data in iter_messages(raw):
             counts[channel_id] = counts.get(channel_id, 0) + 1
-            del log_time
         chunk.channel_counts = counts
         self._count(counts, chunk.start, chunk.end)
 
@@ -438,34 +438,22 @@ class _Scanner:
         info.end_ns = end if info.end_ns is None else max(info.end_ns, end)
 
 
-def _verify(path: Path, chunk: ChunkRef, data: bytes) -> bytes:
-    where = f"{path}"
-    raw = _decompress(chunk.compression or "", data, chunk.uncompressed_size, where)
-    if chunk.crc and zlib.crc32(raw) != chunk.crc:
-        raise BagError(f"{where}: chunk CRC mismatch (corrupt data)")
-    return raw
+class TopicInfo(NamedTuple):
+    """What a bag knows about one topic."""
+
+    type: str
+    offered_qos_profiles: list[dict[str, Any]]
+    message_count: int = 0
+    type_description_hash: str = ""
+    serialization_format: str = "cdr"
 
 
-def _iter_messages(raw: bytes) -> Iterator[tuple[int, int, int, bytes]]:
-    """(channel_id, log_time, publish_time, data) of the Message records in ``raw``."""
-    p = 0
-    size = len(raw)
-    unpack_head = _HEAD.unpack_from
-    unpack_fields = _FIELDS.unpack_from
-    while p + 9 <= size:
-        opcode, length = unpack_head(raw, p)
-        body = p + 9
-        p = body + length
-        if p > size:
-            raise ValueError("record overruns its chunk")
-        if opcode == 5:
-            channel_id, _seq, log_time, pub = unpack_fields(raw, body)
-            yield channel_id, log_time, pub, raw[body + 22 : p]
-
-
-def scan_mcap(path: str | os.PathLike[str], file_index: int = 0) -> McapFileInfo:
-    """Summary or scan of one MCAP file (BagError if it is not a readable MCAP file)."""
-    return _Scanner(Path(path), file_index).run()
+class BagMessage(NamedTuple):
+    topic: str
+    type_name: str
+    data: bytes
+    log_time_ns: int
+    publish_time_ns: int
 
 
 _SPLIT = re.compile(r"_(\d+)\.mcap$")
@@ -625,7 +613,8 @@ class BagReader:
 
     def verify(self) -> None:
         """Decompress and check (CRC, record framing) every chunk; BagError if corrupt."""
-        _verify_all(self)
+        for info in self.file_infos:
+            verify_file(info)
 
     # ---------------------------------------------------------------- messages
 
@@ -687,16 +676,11 @@ class BagReader:
                 fh = handles[chunk.file_index] = open(path, "rb")  # noqa: SIM115
             except OSError as err:
                 raise BagError(f"{path}: cannot open ({err.strerror})") from None
-        fh.seek(chunk.offset)
-        data = fh.read(chunk.size)
-        if len(data) != chunk.size:
-            raise BagError(f"{path}: file shrank while reading")
-        if chunk.compression is not None:
-            data = _verify(path, chunk, data)
+        data = chunk_records(fh, path, chunk, "file shrank while reading")
         sel = selections[chunk.file_index]
         out = []
         try:
-            for seq, (channel_id, log_time, pub, payload) in enumerate(_iter_messages(data)):
+            for seq, (channel_id, log_time, pub, payload) in enumerate(iter_messages(data)):
                 target = sel.get(channel_id)
                 if target is not None and lo <= log_time < hi:
                     out.append(
@@ -728,20 +712,3 @@ class BagReader:
                 i += 1
             m = heapq.heappop(heap)
             yield BagMessage(m[4], m[5], m[6], m[0], m[7])
-
-
-def _verify_all(reader: BagReader) -> None:
-    for info in reader.file_infos:
-        with open(info.path, "rb") as fh:
-            for chunk in info.chunks:
-                fh.seek(chunk.offset)
-                data = fh.read(chunk.size)
-                if len(data) != chunk.size:
-                    raise BagError(f"{info.path}: chunk extends past the end of the file")
-                if chunk.compression is not None:
-                    data = _verify(info.path, chunk, data)
-                try:
-                    for _ in _iter_messages(data):
-                        pass
-                except (ValueError, struct.error):
-                    raise BagError(f"{info.path}: malformed records inside a chunk") from None

@@ -31,9 +31,9 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from . import mcap_format as mf
 from . import msgdefs
 from . import qos as qos_mod
+from . import records as rec
 from .errors import BagError
 from .metadata import (
     FileStats,
@@ -49,7 +49,10 @@ DEFAULT_CHUNK_SIZE = 768 * 1024  # what rosbag2's MCAP storage uses
 LIBRARY = "drill_sim_ros.bag"
 _NEVER = 1 << 70  # larger than any uint64 time: "no duration split pending"
 _monotonic = time.monotonic
-_pack_message_head = mf.MESSAGE_HEAD.pack
+_pack_message_head = rec.MESSAGE_HEAD.pack
+# write() inlines the Message opcode (5) and the content bytes before the data (22): literals
+# are faster than global lookups on the per-message path
+assert rec.Opcode.MESSAGE == 5 and rec.MESSAGE_FIELDS.size == 22
 
 
 class _Topic:
@@ -60,23 +63,6 @@ class _Topic:
         self.schema_id = schema_id
         self.stats = stats
         self.definition = definition
-
-
-class _ChunkIndex:
-    __slots__ = (
-        "compressed_size",
-        "end",
-        "index_length",
-        "index_offsets",
-        "length",
-        "offset",
-        "start",
-        "uncompressed_size",
-    )
-
-    def __init__(self, **kw: Any) -> None:
-        for key, value in kw.items():
-            setattr(self, key, value)
 
 
 class BagWriter:
@@ -334,13 +320,7 @@ class BagWriter:
 
     def _schema_record(self, schema_id: int) -> bytes:
         type_name, definition = self._schema_text[schema_id]
-        content = (
-            mf.u16(schema_id)
-            + mf.string(type_name)
-            + mf.string("ros2msg")
-            + mf.byte_array(definition.encode("utf-8"))
-        )
-        return mf.record(mf.OP_SCHEMA, content)
+        return rec.Schema(schema_id, type_name, "ros2msg", definition.encode("utf-8")).pack()
 
     def _channel_record(self, topic: _Topic) -> bytes:
         stats = topic.stats
@@ -348,14 +328,7 @@ class BagWriter:
             "offered_qos_profiles": qos_mod.dump_profiles(stats.offered_qos_profiles),
             "topic_type_hash": stats.type_description_hash,
         }
-        content = (
-            mf.u16(topic.channel_id)
-            + mf.u16(topic.schema_id)
-            + mf.string(stats.name)
-            + mf.string("cdr")
-            + mf.string_map(meta)
-        )
-        return mf.record(mf.OP_CHANNEL, content)
+        return rec.Channel(topic.channel_id, topic.schema_id, stats.name, "cdr", meta).pack()
 
     def _open_file(self) -> None:
         index = len(self._files)
@@ -367,15 +340,15 @@ class BagWriter:
         self._files.append(FileStats(rel))
         self._file = self._files[-1]
         self._pos = 0
-        self._chunks: list[_ChunkIndex] = []
+        self._chunks: list[rec.ChunkIndex] = []
         self._file_channel_counts: dict[int, int] = {}
         self._size_split_pending = False
         self._split_after = -1 if self.max_bag_duration_ns else _NEVER
         self._file_first_time: int | None = None
         from drill_sim_ros import __version__
 
-        header = mf.record(mf.OP_HEADER, mf.string("ros2") + mf.string(f"{LIBRARY} {__version__}"))
-        self._raw(mf.MAGIC + header)
+        header = rec.Header("ros2", f"{LIBRARY} {__version__}").pack()
+        self._raw(rec.MAGIC + header)
         for schema_id in sorted(self._schema_text):
             self._raw(self._schema_record(schema_id))
         for topic in self._topics.values():
@@ -422,42 +395,35 @@ class BagWriter:
         end = max(max(ix[0::2]) for _, ix in indexes)
         crc = zlib.crc32(records)
         payload = self._compress(records) if self._compress else records
-        content = b"".join(
-            (
-                mf.CHUNK_FIXED.pack(start, end, len(records), crc),
-                mf.string(self._compression_name),
-                mf.u64(len(payload)),
-            )
-        )
         chunk_offset = self._pos
-        chunk_head = mf.RECORD_HEAD.pack(mf.OP_CHUNK, len(content) + len(payload))
-        pieces = [chunk_head, content, payload]
-        chunk_length = len(chunk_head) + len(content) + len(payload)
+        chunk = rec.Chunk(start, end, len(records), crc, self._compression_name, payload).pack()
         index_offsets: dict[int, int] = {}
-        position = chunk_offset + chunk_length
+        position = chunk_offset + len(chunk)
+        index_records = []
         count = 0
         for channel_id, ix in sorted(indexes, key=lambda item: item[0]):
             n = len(ix) // 2
             count += n
-            raw = ix.tobytes() if _LITTLE_ENDIAN else _swap(ix)
-            rec = mf.RECORD_HEAD.pack(mf.OP_MESSAGE_INDEX, 6 + len(raw))
-            pieces += (rec, mf.u16(channel_id), mf.u32(len(raw)), raw)
+            index = rec.MessageIndex(channel_id, ix).pack()
+            index_records.append(index)
             index_offsets[channel_id] = position
-            position += 15 + len(raw)
+            position += len(index)
             self._file_channel_counts[channel_id] = self._file_channel_counts.get(channel_id, 0) + n
             self._by_channel[channel_id].stats.message_count += n
-        blob = b"".join(pieces)
-        self._fh.write(blob)
+        index_blob = b"".join(index_records)
+        self._fh.write(chunk)
+        self._fh.write(index_blob)
         self._fh.flush()
-        self._pos += len(blob)
+        self._pos = position
         self._chunks.append(
-            _ChunkIndex(
-                start=start,
-                end=end,
-                offset=chunk_offset,
-                length=chunk_length,
-                index_offsets=index_offsets,
-                index_length=len(blob) - chunk_length,
+            rec.ChunkIndex(
+                message_start_time=start,
+                message_end_time=end,
+                chunk_start_offset=chunk_offset,
+                chunk_length=len(chunk),
+                message_index_offsets=index_offsets,
+                message_index_length=len(index_blob),
+                compression=self._compression_name,
                 compressed_size=len(payload),
                 uncompressed_size=len(records),
             )
@@ -480,91 +446,48 @@ class BagWriter:
         fh = self._fh
         meta_text = dump_metadata(self._metadata(), top_key=False)
         meta_offset = self._pos
-        meta_record = mf.record(
-            mf.OP_METADATA,
-            mf.string("rosbag2") + mf.string_map({"serialized_metadata": meta_text}),
-        )
+        meta_record = rec.Metadata("rosbag2", {"serialized_metadata": meta_text}).pack()
         self._raw(meta_record)
-        self._raw(mf.record(mf.OP_DATA_END, mf.u32(0)))
+        self._raw(rec.DataEnd(0).pack())
 
         summary_start = self._pos
-        groups: list[tuple[int, int, int]] = []  # (opcode, start, length)
+        groups: list[rec.SummaryOffset] = []
         parts: list[bytes] = []
         cursor = summary_start
 
-        def group(opcode: int, records: list[bytes]) -> None:
+        def group(opcode: rec.Opcode, records: list[bytes]) -> None:
             nonlocal cursor
             if not records:
                 return
             data = b"".join(records)
-            groups.append((opcode, cursor, len(data)))
+            groups.append(rec.SummaryOffset(opcode, cursor, len(data)))
             parts.append(data)
             cursor += len(data)
 
-        group(mf.OP_SCHEMA, [self._schema_record(s) for s in sorted(self._schema_text)])
-        group(mf.OP_CHANNEL, [self._channel_record(t) for t in self._topics.values()])
+        group(rec.Opcode.SCHEMA, [self._schema_record(s) for s in sorted(self._schema_text)])
+        group(rec.Opcode.CHANNEL, [self._channel_record(t) for t in self._topics.values()])
         file = self._file
-        counts = self._file_channel_counts
-        stats = (
-            mf.u64(file.message_count)
-            + mf.u16(len(self._schema_text))
-            + mf.u32(len(self._topics))
-            + mf.u32(0)  # attachments
-            + mf.u32(1)  # metadata records
-            + mf.u32(len(self._chunks))
-            + mf.u64(file.start_ns or 0)
-            + mf.u64(file.end_ns or 0)
-            + mf.u32(10 * len(counts))
-            + b"".join(struct.pack("<HQ", c, n) for c, n in sorted(counts.items()))
+        stats = rec.Statistics(
+            message_count=file.message_count,
+            schema_count=len(self._schema_text),
+            channel_count=len(self._topics),
+            attachment_count=0,
+            metadata_count=1,
+            chunk_count=len(self._chunks),
+            message_start_time=file.start_ns or 0,
+            message_end_time=file.end_ns or 0,
+            channel_message_counts=self._file_channel_counts,
         )
-        group(mf.OP_STATISTICS, [mf.record(mf.OP_STATISTICS, stats)])
-        chunk_records = []
-        comp = mf.string(self._compression_name)
-        for ch in self._chunks:
-            offsets = b"".join(
-                struct.pack("<HQ", c, o) for c, o in sorted(ch.index_offsets.items())
-            )
-            content = (
-                struct.pack("<QQQQ", ch.start, ch.end, ch.offset, ch.length)
-                + mf.u32(len(offsets))
-                + offsets
-                + mf.u64(ch.index_length)
-                + comp
-                + struct.pack("<QQ", ch.compressed_size, ch.uncompressed_size)
-            )
-            chunk_records.append(mf.record(mf.OP_CHUNK_INDEX, content))
-        group(mf.OP_CHUNK_INDEX, chunk_records)
-        group(
-            mf.OP_METADATA_INDEX,
-            [
-                mf.record(
-                    mf.OP_METADATA_INDEX,
-                    mf.u64(meta_offset) + mf.u64(len(meta_record)) + mf.string("rosbag2"),
-                )
-            ],
-        )
+        group(rec.Opcode.STATISTICS, [stats.pack()])
+        group(rec.Opcode.CHUNK_INDEX, [ch.pack() for ch in self._chunks])
+        index = rec.MetadataIndex(meta_offset, len(meta_record), "rosbag2")
+        group(rec.Opcode.METADATA_INDEX, [index.pack()])
         summary_offset_start = cursor
-        offsets_blob = b"".join(
-            mf.record(mf.OP_SUMMARY_OFFSET, struct.pack("<BQQ", op, start, length))
-            for op, start, length in groups
-        )
-        summary = b"".join(parts) + offsets_blob
-        footer_head = mf.RECORD_HEAD.pack(mf.OP_FOOTER, mf.FOOTER_LENGTH) + struct.pack(
-            "<QQ", summary_start, summary_offset_start
-        )
-        crc = zlib.crc32(footer_head, zlib.crc32(summary))
-        self._raw(summary + footer_head + mf.u32(crc) + mf.MAGIC)
+        summary = b"".join(parts) + b"".join(g.pack() for g in groups)
+        footer = rec.Footer.sealing(summary, summary_start, summary_offset_start)
+        self._raw(summary + footer.pack() + rec.MAGIC)
         fh.flush()
         os.fsync(fh.fileno())
-
-
-_LITTLE_ENDIAN = struct.pack("=H", 1) == b"\x01\x00"
-
-
-def _swap(ix: array) -> bytes:
-    copy = array("Q", ix)
-    copy.byteswap()
-    return copy.tobytes()
 
 
 def default_bag_name(prefix: str = "rosbag2") -> str:
