@@ -5,8 +5,11 @@ Submodules:
 - :mod:`.msgdefs` message definitions (``ros2msg`` schema text) and RIHS01 type hashes
 - :mod:`.cdr` hand-written CDR encoders/decoders for the few message types the simulator uses
 - :mod:`.qos` QoS profiles as plain dicts, in rosbag2 metadata (version 9) form
+- :mod:`.records` MCAP records: the ``Opcode`` enum and one pack/parse pair per record type
 - :mod:`.writer` :class:`BagWriter`, a fast streaming MCAP writer with rosbag2 metadata
-- :mod:`.reader` :class:`BagReader`, tolerant of truncated files
+- :mod:`.scanner` ``scan_mcap``: one MCAP file's schemas, channels and chunks, via its
+  summary or, for a truncated file, record by record
+- :mod:`.reader` :class:`BagReader`: a bag's files, topics and messages in log-time order
 - :mod:`.api` ``info``/``format_info``/``reindex`` (what ``ros2 bag info|reindex`` do)
 """
 

@@ -18,7 +18,8 @@ from .metadata import (
     parse_metadata,
     write_metadata_file,
 )
-from .reader import BagReader, McapFileInfo, _mcap_files, scan_mcap
+from .reader import BagReader, _mcap_files
+from .scanner import McapFileInfo, scan_mcap
 
 __all__ = ["format_info", "info", "reindex"]
 
