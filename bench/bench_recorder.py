@@ -34,7 +34,6 @@ ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 sys.path.insert(0, str(ROOT))
 
-from drill_sim_ros.bag import cdr  # noqa: E402
 from drill_sim_ros.bag.reader import BagReader  # noqa: E402
 
 PUBLISHER = textwrap.dedent(
@@ -140,7 +139,10 @@ def bench_throughput(rate: int, seconds: float, compression: str, tmp: Path) -> 
     reader = BagReader(out)
     got = reader.message_count
     size = sum(f.stat().st_size for f in reader.files)
-    seen = {int(cdr.decode_float64(m.data)) for m in reader.messages()}
+    from rclpy.serialization import deserialize_message
+    from std_msgs.msg import Float64
+
+    seen = {int(deserialize_message(m.data, Float64).data) for m in reader.messages()}
     missing = sorted(set(range(count)) - seen)
     busy = (cpu1.user + cpu1.system) - (cpu0.user + cpu0.system)
     return {
@@ -207,7 +209,11 @@ def bench_rig(minutes: list[float], tmp: Path) -> dict:
         _stop(rig)
     reader = BagReader(out)
     counts = {name: t.message_count for name, t in reader.topics.items()}
-    stamps = [cdr.decode_joint_state(m.data).stamp_ns for m in reader.messages(["/joint_states"])]
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+
+    states = [deserialize_message(m.data, JointState) for m in reader.messages(["/joint_states"])]
+    stamps = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states]
     steps = [b - a for a, b in itertools.pairwise(stamps)]
     gaps = sum(1 for s in steps if s != 1_000_000)
     return {

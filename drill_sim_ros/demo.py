@@ -214,7 +214,10 @@ def rows_from_bag(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """The recorded run as output rows (OUTPUT_FIELDS columns, sim time) and the speed
     commands as (sim time, rad/s) rows. Sim time is each joint_states header stamp; Float64
     messages are put on sim time through their receive (log) times."""
-    from .bag import cdr
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
+
     from .bag.reader import BagReader
 
     joints: list[tuple[int, int, list, list, list]] = []
@@ -222,10 +225,11 @@ def rows_from_bag(path: Path) -> tuple[np.ndarray, np.ndarray]:
                                                    "/friction_torque": [], "/cmd_speed": []}
     for topic, _type, data, log_ns, _pub in BagReader(path).messages():
         if topic == "/joint_states":
-            js = cdr.decode_joint_state(data, strict=False)
-            joints.append((log_ns, js.stamp_ns, js.position, js.velocity, js.effort))
+            js = deserialize_message(data, JointState)
+            stamp_ns = js.header.stamp.sec * NS + js.header.stamp.nanosec
+            joints.append((log_ns, stamp_ns, js.position, js.velocity, js.effort))
         elif topic in scalars:
-            scalars[topic].append((log_ns, cdr.decode_float64(data, strict=False)))
+            scalars[topic].append((log_ns, deserialize_message(data, Float64).data))
     if not joints:
         raise RuntimeError(f"{path}: no joint_states recorded")
     # Keep the run after the last restart (the demo resets the rig once it is recorded).

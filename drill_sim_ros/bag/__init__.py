@@ -3,7 +3,7 @@
 Submodules:
 
 - :mod:`.msgdefs` message definitions (``ros2msg`` schema text) and RIHS01 type hashes
-- :mod:`.cdr` hand-written CDR encoders/decoders for the few message types the simulator uses
+- :mod:`.cdr` hand-written CDR encoders for the few message types the simulator publishes
 - :mod:`.qos` QoS profiles as plain dicts, in rosbag2 metadata (version 9) form
 - :mod:`.records` MCAP records: the ``Opcode`` enum and one pack/parse pair per record type
 - :mod:`.writer` :class:`BagWriter`, a fast streaming MCAP writer with rosbag2 metadata

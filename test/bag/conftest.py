@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import pytest
 
 from drill_sim_ros.bag import cdr, qos
@@ -10,6 +12,18 @@ from drill_sim_ros.bag.writer import BagWriter
 FLOAT64 = "std_msgs/msg/Float64"
 JOINT_STATE = "sensor_msgs/msg/JointState"
 SCALARS = ("/bit_speed", "/top_drive_speed", "/string_torque")
+
+
+@functools.cache
+def _typestore():
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def deserialize(data: bytes, type_name: str = FLOAT64):
+    """CDR bytes -> a message object, decoded by rosbags' Jazzy typestore."""
+    return _typestore().deserialize_cdr(data, type_name)
 
 
 def write_sample(path, n=100, *, compression="zstd", step_ns=10_000_000, **kw):

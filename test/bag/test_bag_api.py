@@ -11,7 +11,7 @@ import time
 
 import pytest
 import yaml
-from conftest import FLOAT64, write_sample
+from conftest import FLOAT64, deserialize, write_sample
 from rosbags.highlevel import AnyReader
 
 from drill_sim_ros.bag import BagError, api, cdr, qos
@@ -113,7 +113,7 @@ def test_reindex_after_simulated_crash(tmp_path):
         assert sum(1 for _ in any_reader.messages()) == 500
     reader = BagReader(crashed)
     assert reader.warnings == [] and reader.complete
-    assert [cdr.decode_float64(m.data) for m in reader.messages(["/b"])][:3] == [0.0, 2.0, 4.0]
+    assert [deserialize(m.data).data for m in reader.messages(["/b"])][:3] == [0.0, 2.0, 4.0]
 
 
 def test_reindex_without_repair_leaves_files(tmp_path):
@@ -189,7 +189,7 @@ def test_kill_9_then_reindex_and_read(tmp_path):
     meta = api.reindex(bag)
     count = meta["message_count"]
     assert count > 100
-    values = [cdr.decode_float64(m.data) for m in BagReader(bag).messages()]
+    values = [deserialize(m.data).data for m in BagReader(bag).messages()]
     assert values == [float(i) for i in range(count)]  # a gap-free prefix of what was written
     with AnyReader([bag]) as any_reader:
         assert sum(1 for _ in any_reader.messages()) == count

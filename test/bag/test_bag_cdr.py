@@ -1,4 +1,4 @@
-"""Hand-written CDR against rclpy's type support and rosbags' decoder."""
+"""Hand-written CDR encoders, checked by decoding with rosbags and rclpy's type support."""
 
 from __future__ import annotations
 
@@ -6,10 +6,13 @@ import math
 import struct
 
 import pytest
+from conftest import JOINT_STATE, deserialize
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from drill_sim_ros.bag import CdrError, cdr
+
+CLOCK = "rosgraph_msgs/msg/Clock"
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 anyfloat = st.floats(width=64)
@@ -41,14 +44,28 @@ def _wire_size_joint_state(frame_id, name, position, velocity, effort) -> int:
     return 4 + off
 
 
+def _joint_state_fields(msg) -> tuple:
+    stamp = msg.header.stamp
+    return (
+        stamp.sec,
+        stamp.nanosec,
+        msg.header.frame_id,
+        list(msg.name),
+        list(msg.position),
+        list(msg.velocity),
+        list(msg.effort),
+    )
+
+
 def test_float64_bytes():
     assert cdr.encode_float64(1.5) == b"\x00\x01\x00\x00" + struct.pack("<d", 1.5)
-    assert cdr.decode_float64(cdr.encode_float64(-2.25)) == -2.25
+    assert deserialize(cdr.encode_float64(-2.25)).data == -2.25
 
 
 def test_clock_bytes():
     assert cdr.encode_clock(3, 7) == b"\x00\x01\x00\x00" + struct.pack("<iI", 3, 7)
-    assert cdr.decode_clock(cdr.encode_clock(-1, 999_999_999)) == (-1, 999_999_999)
+    clock = deserialize(cdr.encode_clock(-1, 999_999_999), CLOCK).clock
+    assert (clock.sec, clock.nanosec) == (-1, 999_999_999)
     assert cdr.split_ns(-1) == (-1, 999_999_999)
 
 
@@ -56,9 +73,8 @@ def test_joint_state_known_layout():
     data = cdr.encode_joint_state(1, 2, "", ["top_drive", "bit"], [1.0, 2.0])
     assert len(data) == 76
     assert data[:4] == cdr.ENCAPSULATION_LE
-    assert cdr.decode_joint_state(data) == cdr.JointStateData(
-        1, 2, "", ["top_drive", "bit"], [1.0, 2.0], [], []
-    )
+    expected = (1, 2, "", ["top_drive", "bit"], [1.0, 2.0], [], [])
+    assert _joint_state_fields(deserialize(data, JOINT_STATE)) == expected
 
 
 @given(stamps, text, names, arrays, arrays, arrays)
@@ -66,37 +82,22 @@ def test_joint_state_known_layout():
 def test_joint_state_round_trip_and_size(stamp, frame_id, name, position, velocity, effort):
     data = cdr.encode_joint_state(*stamp, frame_id, name, position, velocity, effort)
     assert len(data) == _wire_size_joint_state(frame_id, name, position, velocity, effort)
-    back = cdr.decode_joint_state(data)
-    assert back == cdr.JointStateData(*stamp, frame_id, name, position, velocity, effort)
+    # rosbags is strict about the size: our bytes have no stray trailing bytes
+    back = _joint_state_fields(deserialize(data, JOINT_STATE))
+    assert back == (*stamp, frame_id, name, position, velocity, effort)
 
 
 @given(anyfloat)
 def test_float64_round_trip(value):
-    assert _same(cdr.decode_float64(cdr.encode_float64(value)), value)
+    assert _same(deserialize(cdr.encode_float64(value)).data, value)
 
 
-@pytest.mark.parametrize(
-    "data",
-    [b"", b"\x00\x01", b"\x07\x01\x00\x00" + bytes(8), b"\x00\x01\x00\x00" + bytes(3)],
-)
-def test_decoders_reject_garbage(data):
+@pytest.mark.parametrize("bad", ["a\x00b", "\udc80"])
+def test_encoder_rejects_unencodable_strings(bad):
     with pytest.raises(CdrError):
-        cdr.decode_float64(data)
+        cdr.encode_joint_state(0, 0, bad, [])
     with pytest.raises(CdrError):
-        cdr.decode_joint_state(data)
-
-
-def test_trailing_bytes_strictness():
-    data = cdr.encode_float64(1.0)
-    assert cdr.decode_float64(data + b"\x00\x00\x00") == 1.0
-    with pytest.raises(CdrError):
-        cdr.decode_float64(data + bytes(8))
-    assert cdr.decode_float64(data + bytes(8), strict=False) == 1.0
-
-
-def test_big_endian_accepted():
-    data = b"\x00\x00\x00\x00" + struct.pack(">d", 4.5)
-    assert cdr.decode_float64(data) == 4.5
+        cdr.encode_joint_state(0, 0, "", [bad])
 
 
 # ------------------------------------------------------------------ cross-checks
@@ -112,55 +113,34 @@ def rclpy_serde():
     return ser, Float64, JointState, Clock
 
 
-@pytest.fixture(scope="module")
-def typestore():
-    from rosbags.typesys import Stores, get_typestore
-
-    return get_typestore(Stores.ROS2_JAZZY)
-
-
 @given(stamps, text, names, arrays, arrays, arrays)
 @settings(max_examples=200, deadline=None)
-def test_joint_state_matches_rclpy_and_rosbags(
-    rclpy_serde, typestore, stamp, frame_id, name, position, velocity, effort
-):
+def test_joint_state_matches_rclpy(rclpy_serde, stamp, frame_id, name, position, velocity, effort):
     ser, _f64, joint_state, _clock = rclpy_serde
     data = cdr.encode_joint_state(*stamp, frame_id, name, position, velocity, effort)
     msg = ser.deserialize_message(data, joint_state)
-    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == stamp
-    assert msg.header.frame_id == frame_id
-    assert list(msg.name) == name
-    assert list(msg.position) == position
-    assert list(msg.velocity) == velocity
-    assert list(msg.effort) == effort
+    assert _joint_state_fields(msg) == (*stamp, frame_id, name, position, velocity, effort)
     # rclpy's serializer: same message (its padding bytes are not zeroed, and it may append
-    # trailing bytes, so compare decoded values, and the prefix length)
+    # trailing bytes, so compare decoded values, and the length)
     ref = ser.serialize_message(msg)
     assert len(ref) >= len(data)
-    assert cdr.decode_joint_state(ref, strict=False) == cdr.decode_joint_state(data)
-    # rosbags is strict about the size: our bytes have no stray trailing bytes
-    rb = typestore.deserialize_cdr(data, "sensor_msgs/msg/JointState")
-    assert rb.header.frame_id == frame_id and list(rb.name) == name
-    assert list(rb.position) == position and list(rb.effort) == effort
+    assert ser.deserialize_message(ref, joint_state) == msg
 
 
 @given(anyfloat)
 @settings(max_examples=100, deadline=None)
-def test_float64_matches_rclpy_bytes(rclpy_serde, typestore, value):
+def test_float64_matches_rclpy_bytes(rclpy_serde, value):
     ser, f64, _js, _clock = rclpy_serde
     assert ser.serialize_message(f64(data=value)) == cdr.encode_float64(value)
     assert _same(ser.deserialize_message(cdr.encode_float64(value), f64).data, value)
-    assert _same(
-        typestore.deserialize_cdr(cdr.encode_float64(value), "std_msgs/msg/Float64").data, value
-    )
 
 
 @given(stamps)
 @settings(max_examples=50, deadline=None)
-def test_clock_matches_rclpy_bytes(rclpy_serde, typestore, stamp):
+def test_clock_matches_rclpy_bytes(rclpy_serde, stamp):
     ser, _f64, _js, clock = rclpy_serde
     msg = clock()
     msg.clock.sec, msg.clock.nanosec = stamp
     assert ser.serialize_message(msg) == cdr.encode_clock(*stamp)
-    rb = typestore.deserialize_cdr(cdr.encode_clock(*stamp), "rosgraph_msgs/msg/Clock")
-    assert (rb.clock.sec, rb.clock.nanosec) == stamp
+    back = ser.deserialize_message(cdr.encode_clock(*stamp), clock).clock
+    assert (back.sec, back.nanosec) == stamp

@@ -5,7 +5,7 @@ from __future__ import annotations
 import shutil
 
 import pytest
-from conftest import FLOAT64, SCALARS, write_sample
+from conftest import FLOAT64, SCALARS, deserialize, write_sample
 
 from drill_sim_ros.bag import BagError, cdr, qos
 from drill_sim_ros.bag.reader import BagReader
@@ -30,7 +30,7 @@ def test_messages_fields_and_filters(sample_bag):
     assert len(msgs) == 100
     topic, type_name, data, log_time, pub_time = msgs[7]
     assert (topic, type_name) == ("/bit_speed", FLOAT64)
-    assert cdr.decode_float64(data) == 7.0
+    assert deserialize(data).data == 7.0
     assert (log_time, pub_time) == (70_000_000, 70_000_001)
     window = list(reader.messages(start_ns=100_000_000, end_ns=200_000_000))
     assert len(window) == 40

@@ -11,6 +11,7 @@ rclpy = pytest.importorskip("rclpy")
 
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from rclpy.serialization import deserialize_message  # noqa: E402
 from ros_graph import RosGraph  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
@@ -83,14 +84,15 @@ def test_records_raw_bytes_times_and_qos(graph):
     offered = reader.topics["/speed"].offered_qos_profiles
     assert offered == [profile_from_qos(pub.qos_profile)] or offered[0]["reliability"] == "reliable"
     msgs = list(reader.messages(["/speed"]))
-    assert [cdr.decode_float64(m.data) for m in msgs] == [i * 0.5 for i in range(50)]
+    assert [deserialize_message(m.data, Float64).data for m in msgs] == [i * 0.5 for i in range(50)]
     for m in msgs:
-        assert m.data == cdr.encode_float64(cdr.decode_float64(m.data))  # exact wire bytes
+        value = deserialize_message(m.data, Float64).data
+        assert m.data == cdr.encode_float64(value)  # exact wire bytes
         assert m.log_time_ns >= t_before and m.publish_time_ns >= t_before
         assert m.publish_time_ns <= m.log_time_ns  # source stamp, then receive stamp
-    states = [cdr.decode_joint_state(m.data) for m in reader.messages(["/joint_states"])]
-    assert [s.sec for s in states] == list(range(50))
-    assert states[3].name == ["top_drive", "bit"] and states[3].position == [3.0, 0.0]
+    states = [deserialize_message(m.data, JointState) for m in reader.messages(["/joint_states"])]
+    assert [s.header.stamp.sec for s in states] == list(range(50))
+    assert states[3].name == ["top_drive", "bit"] and list(states[3].position) == [3.0, 0.0]
     assert (g.out / "metadata.yaml").is_file()
 
 

@@ -16,11 +16,12 @@ rclpy = pytest.importorskip("rclpy")
 
 from rclpy.duration import Duration  # noqa: E402
 from rclpy.qos import QoSProfile  # noqa: E402
+from rclpy.serialization import deserialize_message  # noqa: E402
 from ros_graph import RosGraph  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 from drill_sim_ros import topics  # noqa: E402
-from drill_sim_ros.bag import api, cdr  # noqa: E402
+from drill_sim_ros.bag import api  # noqa: E402
 from drill_sim_ros.bag.reader import BagReader  # noqa: E402
 
 BIN = Path(sys.executable).parent
@@ -94,7 +95,8 @@ def test_signal_closes_the_bag(tmp_path, probe, sig):
     assert (bag / "metadata.yaml").is_file()
     reader = BagReader(bag)
     assert reader.complete and not reader.warnings
-    assert [cdr.decode_float64(m.data) for m in reader.messages()] == [float(i) for i in range(200)]
+    values = [deserialize_message(m.data, Float64).data for m in reader.messages()]
+    assert values == [float(i) for i in range(200)]
     from rosbags.highlevel import AnyReader
 
     with AnyReader([bag]) as any_reader:
@@ -115,7 +117,8 @@ def test_kill_9_keeps_flushed_chunks_and_reindex_recovers(tmp_path, probe):
     meta = api.reindex(bag)
     assert meta["message_count"] == 300
     reader = BagReader(bag)
-    assert [cdr.decode_float64(m.data) for m in reader.messages()] == [float(i) for i in range(300)]
+    values = [deserialize_message(m.data, Float64).data for m in reader.messages()]
+    assert values == [float(i) for i in range(300)]
     from rosbags.highlevel import AnyReader
 
     with AnyReader([bag]) as any_reader:
@@ -200,9 +203,10 @@ def test_rig_and_recorder_round_trip(tmp_path, probe):
 
     reader = BagReader(bag)
     assert reader.topics["/cmd_speed"].message_count == k
-    commands = [cdr.decode_float64(m.data) for m in reader.messages(["/cmd_speed"])]
+    commands = [deserialize_message(m.data, Float64).data for m in reader.messages(["/cmd_speed"])]
     assert commands == [10.0 + i * 0.1 for i in range(k)]
-    stamps = [cdr.decode_joint_state(m.data).stamp_ns for m in reader.messages(["/joint_states"])]
+    states = [deserialize_message(m.data, JointState) for m in reader.messages(["/joint_states"])]
+    stamps = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states]
     moving = [s for s in stamps if s > 0]
     assert len(moving) == k  # one row per command, none lost
     assert moving == [(i + 1) * 10_000_000 for i in range(k)]  # 100 Hz periods, no gaps
@@ -210,14 +214,10 @@ def test_rig_and_recorder_round_trip(tmp_path, probe):
     # before the first command the lockstep rig re-offers its initial row every 0.5 s; how many
     # of those a topic caught depends on when the recorder subscribed to it. After that every
     # topic has exactly one message per command, the same row as /joint_states:
-    rows = [
-        cdr.decode_joint_state(m.data)
-        for m in reader.messages(["/joint_states"])
-        if cdr.decode_joint_state(m.data).stamp_ns > 0
-    ]
+    rows = [s for s, stamp in zip(states, stamps, strict=True) if stamp > 0]
 
     def tail(topic):
-        values = [cdr.decode_float64(m.data) for m in reader.messages([topic])]
+        values = [deserialize_message(m.data, Float64).data for m in reader.messages([topic])]
         return values[-k:]
 
     assert tail("/top_drive_speed") == [r.velocity[0] for r in rows]

@@ -15,11 +15,11 @@ from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import QoSProfile  # noqa: E402
+from rclpy.serialization import deserialize_message  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 from drill_sim_ros import topics  # noqa: E402
-from drill_sim_ros.bag import cdr  # noqa: E402
 from drill_sim_ros.bag.reader import BagReader  # noqa: E402
 
 DATA = Path(__file__).resolve().parent.parent / "data"
@@ -34,11 +34,13 @@ from drill_sim_ros.nodes.replay import ReplayNode  # noqa: E402
 def _golden():
     reader = BagReader(GOLDEN)
     assert reader.complete and not reader.warnings
-    commands = [cdr.decode_float64(m.data) for m in reader.messages(["/cmd_speed"])]
-    rows = [cdr.decode_joint_state(m.data) for m in reader.messages(["/joint_states"])]
-    rows = [r for r in rows if r.stamp_ns > 0]  # drop the lockstep re-offers of the initial row
+    commands = [deserialize_message(m.data, Float64).data for m in reader.messages(["/cmd_speed"])]
+    rows = [deserialize_message(m.data, JointState) for m in reader.messages(["/joint_states"])]
+    rows = [r for r in rows if _stamp(r) > 0]  # drop the lockstep re-offers of the initial row
     floats = {
-        t: [cdr.decode_float64(m.data) for m in reader.messages([t])][-len(commands) :]
+        t: [deserialize_message(m.data, Float64).data for m in reader.messages([t])][
+            -len(commands) :
+        ]
         for t in FLOATS
     }
     return commands, rows, floats
@@ -49,7 +51,7 @@ def test_golden_bag_is_small_and_consistent():
     assert len(commands) == 400 and len(rows) == 400
     assert all(len(v) == 400 for v in floats.values())
     assert sum(f.stat().st_size for f in GOLDEN.iterdir()) < 300 * 1024
-    assert [r.stamp_ns for r in rows] == [(i + 1) * 10_000_000 for i in range(400)]
+    assert [_stamp(r) for r in rows] == [(i + 1) * 10_000_000 for i in range(400)]
     assert min(r.velocity[1] for r in rows[200:]) == 0.0  # the bit sticks: stick-slip
 
 
@@ -125,11 +127,11 @@ def test_replayed_commands_reproduce_recorded_outputs():
         rclpy.try_shutdown(context=context)
 
     moving = [r for r in rows if _stamp(r) > 0]
-    assert [_stamp(r) for r in moving] == [g.stamp_ns for g in golden_rows]
+    assert [_stamp(r) for r in moving] == [_stamp(g) for g in golden_rows]
     for got, want in zip(moving, golden_rows, strict=True):
-        assert list(got.position) == want.position  # bit-identical, no tolerance
-        assert list(got.velocity) == want.velocity
-        assert list(got.effort) == want.effort
+        assert list(got.position) == list(want.position)  # bit-identical, no tolerance
+        assert list(got.velocity) == list(want.velocity)
+        assert list(got.effort) == list(want.effort)
     for t in FLOATS:
         assert floats[t][-400:] == golden_floats[t], t
 

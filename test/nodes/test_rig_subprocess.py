@@ -369,18 +369,18 @@ class LockstepController:
 
 
 def read_bag(path):
-    from drill_sim_ros.bag import cdr
+    from rclpy.serialization import deserialize_message
+
     from drill_sim_ros.bag.reader import BagReader
 
     joints, floats = {}, {f: {} for f in FLOATS}
     for topic, _type, data, log_ns, _pub in BagReader(path).messages():
         name = topic.lstrip("/")
         if name == "joint_states":
-            m = cdr.decode_joint_state(data)
-            joints[m.sec * 1_000_000_000 + m.nanosec] = (tuple(m.position), tuple(m.velocity),
-                                                         tuple(m.effort))
+            m = deserialize_message(data, JointState)
+            joints[stamp_ns(m)] = (tuple(m.position), tuple(m.velocity), tuple(m.effort))
         elif name in floats:
-            floats[name][log_ns] = cdr.decode_float64(data)
+            floats[name][log_ns] = deserialize_message(data, Float64).data
     return {t: (*v, tuple(floats[f][t] for f in FLOATS)) for t, v in joints.items()}
 
 
