@@ -1,4 +1,8 @@
-"""Bag tools: ``info`` / ``format_info`` (what ``ros2 bag info`` prints) and ``reindex``."""
+"""Bag tools: ``info`` / ``format_info`` (what ``ros2 bag info`` prints) and ``reindex``.
+
+``reindex`` checks every file it repairs with the ``mcap`` library's reader (an independent
+implementation of the format) before it replaces the truncated original.
+"""
 
 from __future__ import annotations
 
@@ -181,7 +185,9 @@ def reindex(
     Works on files without a summary (recorder killed): they are scanned record by record.
     With ``repair`` (default), a file that was cut short (no footer) is also rewritten with
     the same messages plus a summary and footer, so that readers that need one (``rosbags``)
-    open it; the partial record at the end, unreadable anyway, is dropped. A file modified in
+    open it; the partial record at the end, unreadable anyway, is dropped. The rewritten file
+    must read back through the ``mcap`` library (CRCs checked, same message count) before it
+    replaces the original; otherwise BagError and the original stays. A file modified in
     the last few seconds (perhaps still being recorded) is left alone.
     Returns the new metadata (the inner mapping).
     """
@@ -266,10 +272,34 @@ def _repair_file(fi: McapFileInfo) -> None:
                     type_description_hash=channel.metadata.get("topic_type_hash", ""),
                     message_definition=schema.data.decode("utf-8", "replace"),
                 )
+            written = 0
             for msg in reader.messages():
                 if writer.has_topic(msg.topic):
                     writer.write(msg.topic, msg.data, msg.log_time_ns, msg.publish_time_ns)
+                    written += 1
         produced = tmp_dir / name
+        _check_with_mcap_library(produced, written, fi.path)
         os.replace(produced, fi.path)
     finally:
         shutil.rmtree(tmp_dir, ignore_errors=True)
+
+
+def _check_with_mcap_library(path: Path, message_count: int, original: Path) -> None:
+    """Read ``path`` with the ``mcap`` library (summary, then every message with chunk CRCs
+    checked); BagError unless it holds ``message_count`` messages."""
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+
+    try:
+        with open(path, "rb") as fh:
+            reader = make_reader(fh, validate_crcs=True)
+            summary = reader.get_summary()
+            stats = summary.statistics if summary is not None else None
+            counted = sum(1 for _ in reader.iter_messages(log_time_order=False))
+    except (McapError, OSError, ValueError) as err:
+        raise BagError(f"{original}: repaired copy does not read back ({err})") from None
+    if stats is None or stats.message_count != message_count or counted != message_count:
+        raise BagError(
+            f"{original}: repaired copy does not read back ({counted} of {message_count} "
+            "messages); original left as it was"
+        )

@@ -133,6 +133,24 @@ def test_reindex_skips_repair_of_recently_modified_file(tmp_path):
     assert (crashed / "crashed_0.mcap").read_bytes() == before
 
 
+def test_reindex_keeps_the_original_when_the_repair_does_not_read_back(tmp_path, monkeypatch):
+    crashed = _crash_copy(tmp_path)
+    _age(crashed)
+    before = (crashed / "crashed_0.mcap").read_bytes()
+    checked = []
+
+    def check(path, count, original):
+        checked.append(count)
+        raise BagError(f"{original}: repaired copy does not read back")
+
+    monkeypatch.setattr(api, "_check_with_mcap_library", check)
+    with pytest.raises(BagError, match="does not read back"):
+        api.reindex(crashed)
+    assert checked == [500]
+    assert (crashed / "crashed_0.mcap").read_bytes() == before
+    assert not list(crashed.glob(".*repair*"))
+
+
 def test_reindex_split_bag(tmp_path):
     bag = tmp_path / "split"
     write_sample(bag, 100, max_bag_duration_ns=200_000_000)
