@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import FLOAT64, JOINT_STATE, SCALARS, write_sample
+from bag_samples import FLOAT64, JOINT_STATE, SCALARS, write_sample
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.highlevel import AnyReader

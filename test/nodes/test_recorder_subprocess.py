@@ -13,11 +13,12 @@ from pathlib import Path
 import pytest
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
 from ros_graph import RosGraph
 from std_msgs.msg import Float64
 
 from drill_sim_ros import topics
-from drill_sim_ros.bag import api, cdr
+from drill_sim_ros.bag import api
 from drill_sim_ros.bag.reader import BagReader
 
 BIN = Path(sys.executable).parent
@@ -91,7 +92,8 @@ def test_signal_closes_the_bag(tmp_path, probe, sig):
     assert (bag / "metadata.yaml").is_file()
     reader = BagReader(bag)
     assert reader.complete and not reader.warnings
-    assert [cdr.decode_float64(m.data) for m in reader.messages()] == [float(i) for i in range(200)]
+    values = [deserialize_message(m.data, Float64).data for m in reader.messages()]
+    assert values == [float(i) for i in range(200)]
     from rosbags.highlevel import AnyReader
 
     with AnyReader([bag]) as any_reader:
@@ -112,7 +114,8 @@ def test_kill_9_keeps_flushed_chunks_and_reindex_recovers(tmp_path, probe):
     meta = api.reindex(bag)
     assert meta["message_count"] == 300
     reader = BagReader(bag)
-    assert [cdr.decode_float64(m.data) for m in reader.messages()] == [float(i) for i in range(300)]
+    values = [deserialize_message(m.data, Float64).data for m in reader.messages()]
+    assert values == [float(i) for i in range(300)]
     from rosbags.highlevel import AnyReader
 
     with AnyReader([bag]) as any_reader:
@@ -197,9 +200,10 @@ def test_rig_and_recorder_round_trip(tmp_path, probe):
 
     reader = BagReader(bag)
     assert reader.topics["/cmd_speed"].message_count == k
-    commands = [cdr.decode_float64(m.data) for m in reader.messages(["/cmd_speed"])]
+    commands = [deserialize_message(m.data, Float64).data for m in reader.messages(["/cmd_speed"])]
     assert commands == [10.0 + i * 0.1 for i in range(k)]
-    stamps = [cdr.decode_joint_state(m.data).stamp_ns for m in reader.messages(["/joint_states"])]
+    states = [deserialize_message(m.data, JointState) for m in reader.messages(["/joint_states"])]
+    stamps = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states]
     moving = [s for s in stamps if s > 0]
     assert len(moving) == k  # one row per command, none lost
     assert moving == [(i + 1) * 10_000_000 for i in range(k)]  # 100 Hz periods, no gaps
@@ -207,14 +211,10 @@ def test_rig_and_recorder_round_trip(tmp_path, probe):
     # before the first command the lockstep rig re-offers its initial row every 0.5 s; how many
     # of those a topic caught depends on when the recorder subscribed to it. After that every
     # topic has exactly one message per command, the same row as /joint_states:
-    rows = [
-        cdr.decode_joint_state(m.data)
-        for m in reader.messages(["/joint_states"])
-        if cdr.decode_joint_state(m.data).stamp_ns > 0
-    ]
+    rows = [s for s, stamp in zip(states, stamps, strict=True) if stamp > 0]
 
     def tail(topic):
-        values = [cdr.decode_float64(m.data) for m in reader.messages([topic])]
+        values = [deserialize_message(m.data, Float64).data for m in reader.messages([topic])]
         return values[-k:]
 
     assert tail("/top_drive_speed") == [r.velocity[0] for r in rows]

@@ -12,11 +12,11 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from drill_sim_ros import topics
-from drill_sim_ros.bag import cdr
 from drill_sim_ros.bag.reader import BagReader
 from drill_sim_ros.nodes.replay import ReplayNode
 from drill_sim_ros.nodes.rig import RigNode
@@ -30,11 +30,13 @@ TIMEOUT = 120.0
 def _golden():
     reader = BagReader(GOLDEN)
     assert reader.complete and not reader.warnings
-    commands = [cdr.decode_float64(m.data) for m in reader.messages(["/cmd_speed"])]
-    rows = [cdr.decode_joint_state(m.data) for m in reader.messages(["/joint_states"])]
-    rows = [r for r in rows if r.stamp_ns > 0]  # drop the lockstep re-offers of the initial row
+    commands = [deserialize_message(m.data, Float64).data for m in reader.messages(["/cmd_speed"])]
+    rows = [deserialize_message(m.data, JointState) for m in reader.messages(["/joint_states"])]
+    rows = [r for r in rows if _stamp(r) > 0]  # drop the lockstep re-offers of the initial row
     floats = {
-        t: [cdr.decode_float64(m.data) for m in reader.messages([t])][-len(commands) :]
+        t: [deserialize_message(m.data, Float64).data for m in reader.messages([t])][
+            -len(commands) :
+        ]
         for t in FLOATS
     }
     return commands, rows, floats
@@ -45,7 +47,7 @@ def test_golden_bag_is_small_and_consistent():
     assert len(commands) == 400 and len(rows) == 400
     assert all(len(v) == 400 for v in floats.values())
     assert sum(f.stat().st_size for f in GOLDEN.iterdir()) < 300 * 1024
-    assert [r.stamp_ns for r in rows] == [(i + 1) * 10_000_000 for i in range(400)]
+    assert [_stamp(r) for r in rows] == [(i + 1) * 10_000_000 for i in range(400)]
     assert min(r.velocity[1] for r in rows[200:]) == 0.0  # the bit sticks: stick-slip
 
 
@@ -121,11 +123,11 @@ def test_replayed_commands_reproduce_recorded_outputs():
         rclpy.try_shutdown(context=context)
 
     moving = [r for r in rows if _stamp(r) > 0]
-    assert [_stamp(r) for r in moving] == [g.stamp_ns for g in golden_rows]
+    assert [_stamp(r) for r in moving] == [_stamp(g) for g in golden_rows]
     for got, want in zip(moving, golden_rows, strict=True):
-        assert list(got.position) == want.position  # bit-identical, no tolerance
-        assert list(got.velocity) == want.velocity
-        assert list(got.effort) == want.effort
+        assert list(got.position) == list(want.position)  # bit-identical, no tolerance
+        assert list(got.velocity) == list(want.velocity)
+        assert list(got.effort) == list(want.effort)
     for t in FLOATS:
         assert floats[t][-400:] == golden_floats[t], t
 
