@@ -36,7 +36,8 @@ TIMING_KEYS = ("achieved_real_time_factor", "window_s", "ticks", "overruns", "ov
 COMMAND_TOPICS = ("cmd_speed", "cmd_torque", "cmd_wob")
 #: (status name, keys in publishing order) for every status the rig publishes.
 KEYS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("timing", ("mode", "paused", "sim_time_s", "steps", "real_time_factor", *TIMING_KEYS,
+    ("timing", ("mode", "paused", "fault", "faults", "sim_time_s", "steps", "real_time_factor",
+                *TIMING_KEYS,
                 "publish_rate_hz", "published", "pacing_thread_rt_priority",
                 "lockstep_periods")),
     ("stick-slip", ("stuck", "bit_speed_rad_s", "stick_slip_index", "stick_fraction",
@@ -47,16 +48,20 @@ KEYS: tuple[tuple[str, tuple[str, ...]], ...] = (
 )
 
 
-def values(*, mode: str, paused: bool, sim_time: float, steps: int, real_time_factor: float,
+def values(*, mode: str, paused: bool, fault: str, faults: int, sim_time: float, steps: int,
+           real_time_factor: float,
            timing: Mapping[str, float], publish_rate_hz: float, published: int,
            rt_priority: int, stuck: bool, bit_speed: float, window: StickSlipWindow,
            speed_setpoint: float, torque_command: float, wob: float,
            rejects: RejectCounter, gate: LockstepGate) -> dict[str, Any]:
     """Every key of :data:`KEYS` from the rig's state (``mode``: ``lockstep``,
-    ``real_time`` or ``as_fast_as_possible``; ``timing``: a TimingStats snapshot)."""
+    ``real_time`` or ``as_fast_as_possible``; ``fault``: why stepping stopped, "" while it
+    runs; ``faults``: how often it stopped; ``timing``: a TimingStats snapshot)."""
     out = {
         "mode": mode,
         "paused": paused,
+        "fault": fault,
+        "faults": faults,
         "sim_time_s": sim_time,
         "steps": steps,
         "real_time_factor": real_time_factor,
@@ -92,6 +97,8 @@ class Status:
 
 
 def _timing(d: Mapping[str, Any]) -> tuple[int, str]:
+    if d["fault"]:
+        return ERROR, f"stepping stopped: {d['fault']}"
     if d["paused"]:
         return OK, "paused"
     if d["mode"] == "real_time":

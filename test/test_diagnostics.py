@@ -14,7 +14,8 @@ def _values(**changes):
         t = i * 0.01
         window.add(t, 0.0 if t < 1.0 else 80.0, t < 1.0)
     stats = TimingStats(0.0, 0.0)
-    kw = dict(mode="real_time", paused=False, sim_time=2.0, steps=2000, real_time_factor=1.0,
+    kw = dict(mode="real_time", paused=False, fault="", faults=0, sim_time=2.0, steps=2000,
+              real_time_factor=1.0,
               timing=stats.snapshot(2.0, 2.0), publish_rate_hz=100.0, published=200,
               rt_priority=0, stuck=False, bit_speed=80.0, window=window,
               speed_setpoint=50.0, torque_command=0.0, wob=1e5, rejects=RejectCounter(),
@@ -53,6 +54,12 @@ def test_levels_warn_on_overruns_sticking_and_rejections():
     stats.tick(0.004, 3, 0.001, 0.004, 0.001)  # three periods due at once: an overrun
     timing = diagnostics.statuses(_values(timing=stats.snapshot(1.0, 1.0)), "/rig")[0]
     assert timing.level == diagnostics.WARN and "1 overruns" in timing.message
+
+
+def test_a_fault_is_an_error_with_its_reason():
+    timing = diagnostics.statuses(_values(fault="boom", faults=1), "/rig")[0]
+    assert timing.level == diagnostics.ERROR and timing.message == "stepping stopped: boom"
+    assert dict(timing.values)["faults"] == "1"
 
 
 def test_paused_and_fast_modes_say_so():

@@ -29,7 +29,7 @@ from std_msgs.msg import Float64
 
 from ..control import CONTROLLER_PARAMETERS, PARAMS, Controller, Measurements, Settings
 from .main import run_node
-from .params import descriptor
+from .params import descriptor, integers_as_doubles, take_overrides
 
 __all__ = ["ControllerNode", "main"]
 
@@ -41,11 +41,13 @@ class ControllerNode(Node):
 
     def __init__(self, *, node_name: str = "controller", **node_options: Any) -> None:
         """``node_options`` go to rclpy's Node (context, namespace, parameter_overrides...)."""
+        node_options.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(node_name, **node_options)
+        # ConfigError (a ValueError) names a bad or unknown start-up parameter
+        self.settings = Settings.from_values(take_overrides(self))
         for p in CONTROLLER_PARAMETERS:
-            self.declare_parameter(p.name, p.default, descriptor(p))
-        values = {p.name: self.get_parameter(p.name).value for p in CONTROLLER_PARAMETERS}
-        self.settings = Settings.from_values(values)  # ValueError: bad start-up parameters
+            self.declare_parameter(p.name, self.settings[p.name], descriptor(p),
+                                   ignore_override=True)
         self.controller = Controller(self.settings)
         self._last: dict[str, float] = {name: float("nan") for name in MEASURED}
         self.received = dict.fromkeys(MEASURED, 0)
@@ -56,6 +58,7 @@ class ControllerNode(Node):
         self.published = 0
         self._timer = None
         self._start_timer()
+        self.add_pre_set_parameters_callback(integers_as_doubles(PARAMS))
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
         self.get_logger().info(

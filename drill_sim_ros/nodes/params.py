@@ -9,7 +9,7 @@ the recorder's and replay's start-up parameters.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from rcl_interfaces.msg import (
@@ -18,10 +18,13 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     ParameterType,
 )
+from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from ..paramspec import ParamSpec
 
-__all__ = ["NodeParameterError", "descriptor", "plain", "read_only_descriptor"]
+__all__ = ["NodeParameterError", "descriptor", "integers_as_doubles", "plain",
+           "read_only_descriptor", "take_overrides"]
 
 ROS_TYPES = {
     "double": ParameterType.PARAMETER_DOUBLE,
@@ -62,6 +65,43 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     elif spec.low is not None and math.isfinite(spec.low):
         desc.additional_constraints = f">= {spec.low:g}"
     return desc
+
+
+def integers_as_doubles(specs: Mapping[str, ParamSpec]
+                        ) -> Callable[[list[Parameter]], list[Parameter]]:
+    """A pre-set-parameters callback: an integer (or integer array) set on a double (or
+    double array) parameter becomes that double when it converts exactly, as in parameter
+    files (``ros2 param set /rig drive.speed_setpoint 50``); other types are left to
+    rclpy's check, which refuses them."""
+    def callback(params: list[Parameter]) -> list[Parameter]:
+        out = []
+        for p in params:
+            kind = specs[p.name].kind if p.name in specs else ""
+            if (kind == "double" and p.type_ == Parameter.Type.INTEGER
+                    and float(p.value) == p.value):
+                p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            elif (kind == "double_array" and p.type_ == Parameter.Type.INTEGER_ARRAY
+                  and all(float(v) == v for v in p.value)):
+                p = Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in p.value])
+            out.append(p)
+        return out
+
+    return callback
+
+
+def take_overrides(node: Node) -> dict[str, Any]:
+    """The parameter overrides a node was started with (files, ``-p``,
+    ``parameter_overrides``), as plain values, undeclared again so that the node can
+    validate them as a whole and then declare each parameter with its descriptor. The
+    node must be created with ``automatically_declare_parameters_from_overrides=True``;
+    rclpy's own parameters (``use_sim_time``, read-only ones) are left alone."""
+    given = {}
+    for name in node.list_parameters([], 0).names:
+        if name == "use_sim_time" or node.describe_parameter(name).read_only:
+            continue
+        given[name] = plain(node.get_parameter(name).value)
+        node.undeclare_parameter(name)
+    return given
 
 
 def read_only_descriptor(kind: int, text: str, *, dynamic: bool = False) -> ParameterDescriptor:

@@ -48,7 +48,7 @@ from ..pacing import (
 )
 from ..physics import COLUMN, PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
 from .main import one_line, run_node
-from .params import descriptor, plain
+from .params import descriptor, integers_as_doubles, plain, take_overrides
 
 __all__ = ["COMMAND_QOS", "FLOAT_TOPICS", "OUTPUT_QOS", "RigNode", "main"]
 
@@ -100,16 +100,7 @@ class RigNode(Node):
 
     # ------------------------------------------------------------------ set-up
     def _setup(self) -> None:
-        # The overrides (files, -p, parameter_overrides) arrive auto-declared with whatever
-        # type they were given; validate them as a whole (an unknown name is an error), then
-        # declare each parameter anew with its descriptor.
-        given = {}
-        for name in self.list_parameters([], 0).names:
-            if name in _RCLPY_OWNED or self.describe_parameter(name).read_only:
-                continue  # rclpy's own
-            given[name] = plain(self.get_parameter(name).value)
-            self.undeclare_parameter(name)
-        cfg = RigConfig.from_params(given)  # ConfigError names the parameter
+        cfg = RigConfig.from_params(take_overrides(self))  # ConfigError names the parameter
         for spec in PARAMETERS:
             if spec.name in _RCLPY_OWNED and self.has_parameter(spec.name):
                 continue
@@ -140,6 +131,8 @@ class RigNode(Node):
         self.gate = LockstepGate()
         self.rejects = RejectCounter()
         self.published = 0
+        self.fault = ""  # why stepping stopped ("" while it runs)
+        self.faults = 0
         self._last_row: list[float] = list(self.model.outputs())
 
         self._float_pubs = {t: self.create_publisher(Float64, t, OUTPUT_QOS)
@@ -157,6 +150,7 @@ class RigNode(Node):
                 COMMAND_QOS)
         self.create_service(SetBool, "~/pause", self._on_pause)
         self.create_service(Trigger, "~/reset", self._on_reset)
+        self.add_pre_set_parameters_callback(integers_as_doubles(SPECS))
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._diag_next = time.monotonic() + DIAGNOSTICS_PERIOD_S
@@ -267,10 +261,12 @@ class RigNode(Node):
                                        f"(SCHED_FIFO {RT_PRIORITY}: {exc.strerror or exc})")
 
     def _run_loop(self) -> None:
-        try:
-            while not self._stop.is_set():
+        """Pacing thread. A step that fails stops the stepping, never the thread: the rig
+        reports the fault (diagnostics ERROR) and ``~/reset`` or a parameter change resumes."""
+        while not self._stop.is_set():
+            try:
                 with self._cond:
-                    if self.paused:
+                    if self.paused or self.fault:
                         self._cond.wait(0.1)
                         self._diagnostics_due(time.monotonic())
                         continue
@@ -285,9 +281,19 @@ class RigNode(Node):
                             self._cond.wait(wait)
                         continue
                 time.sleep(0)  # let the executor thread take the GIL between chunks
-        except Exception as exc:  # the context went away (shutdown) or a publisher died
-            if not self._stop.is_set() and self.context.ok():
-                self.get_logger().error(f"pacing thread stopped: {exc}")
+            except Exception as exc:
+                if self._stop.is_set() or not self.context.ok():
+                    return  # shutting down: the publishers are gone
+                self._set_fault(exc)
+
+    def _set_fault(self, exc: BaseException) -> None:
+        """Stop stepping with a reason (shown on diagnostics until reset or a new value)."""
+        with self._lock:
+            self.fault = one_line(exc)
+            self.faults += 1
+        self.get_logger().error(f"stepping stopped: {self.fault} (call ~/reset or change a "
+                                f"parameter to resume)")
+        self._publish_diagnostics()
 
     def _real_time_tick(self) -> float:
         """Integrate what is due and publish once; returns how long to wait for the next."""
@@ -338,10 +344,10 @@ class RigNode(Node):
                     self.model.command(Commands(**{field: float(msg.data)}))
                 except (ConfigError, TypeError, ValueError) as exc:
                     self._reject(topic, str(exc))
-                if self.lockstep and self.gate.on_command(self.paused):
+                if self.lockstep and not self.fault and self.gate.on_command(self.paused):
                     self._advance_period()
-        except Exception as exc:  # never die on a message
-            self._reject(topic, f"{type(exc).__name__}: {exc}")
+        except Exception as exc:  # a failing step: never die on a message
+            self._set_fault(exc)
 
     def _reject(self, topic: str, reason: str) -> None:
         n = self.rejects.reject(topic, reason)
@@ -389,13 +395,16 @@ class RigNode(Node):
             self._reanchor(now)
             self.window.clear()
             self.gate.on_reset()
+            resumed = bool(self.fault)
+            self.fault = ""
             self._last_row = list(self.model.outputs())
             self._publish_row(self._last_row)
             self.gate.offered(now)
             self._cond.notify_all()
             response.success = True
             response.message = "reset to t = 0" + (
-                f" (applied {', '.join(changed)})" if changed else "")
+                f" (applied {', '.join(changed)})" if changed else "") + (
+                "; stepping resumed" if resumed else "")
         self.get_logger().info(response.message)
         return response
 
@@ -416,6 +425,9 @@ class RigNode(Node):
                 pending = self._pending.with_updates(updates)
                 running = self._cfg.with_updates(
                     {n: v for n, v in updates.items() if not SPECS[n].structural})
+                # ... also at the WOB that cmd_wob set, which the new values will act on
+                wob = updates.get("friction.wob", self.model.wob)
+                running.substeps(wob, changed=updates)
         except ConfigError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         self._staged = (pending, running, updates)
@@ -435,10 +447,13 @@ class RigNode(Node):
                     if name in updates:
                         self.model.command(Commands(**{field: running.values[name]}))
                 self._publish_clock = bool(running.values["publish_clock"])
-                if {"publish_rate_hz", "real_time_factor"} & updates.keys():
+                if {"publish_rate_hz", "real_time_factor"} & updates.keys() or self.fault:
                     self._k = steps_per_period(running.rate_hz,
                                                running.values["publish_rate_hz"])
                     self._reanchor(time.monotonic())
+                if self.fault:
+                    self.get_logger().info(f"stepping resumed after {', '.join(updates)}")
+                self.fault = ""
                 self._cond.notify_all()
         except Exception as exc:  # validated above; never let a parameter kill the node
             self.get_logger().error(f"applying {', '.join(updates)} failed: {exc}")
@@ -456,7 +471,8 @@ class RigNode(Node):
             mode = ("lockstep" if self.lockstep else "as_fast_as_possible"
                     if v["real_time_factor"] == 0 else "real_time")
             return diagnostics.values(
-                mode=mode, paused=self.paused, sim_time=self.model.time,
+                mode=mode, paused=self.paused, fault=self.fault, faults=self.faults,
+                sim_time=self.model.time,
                 steps=self.model.step_count, real_time_factor=v["real_time_factor"],
                 timing=self.stats.snapshot(now, self.model.time),
                 publish_rate_hz=self.effective_publish_rate, published=self.published,

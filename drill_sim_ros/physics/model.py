@@ -107,6 +107,7 @@ class RigModel:
             changed = config.structural_differences(self.config)
             if changed:
                 raise ConfigError(changed[0], "cannot change while running; needs a reset")
+        nsub = config.substeps(self._wob) if hasattr(self, "_wob") else None  # checks first
         self.config = config
         self.fault = ""
         drive = config.drive
@@ -116,8 +117,8 @@ class RigModel:
         self._ctl[C_LIMIT] = drive.torque_limit
         chain = config.chain
         self._arrays = (chain.inertia, chain.stiffness, chain.damping, chain.ground_damping)
-        if hasattr(self, "_wob"):
-            self._set_friction()
+        if nsub is not None:
+            self._set_friction(nsub)
 
     def _set_friction(self, nsub: int | None = None) -> None:
         """Friction torques at the current WOB and the substeps they need (validated)."""
