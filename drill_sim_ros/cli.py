@@ -31,9 +31,13 @@ class UserError(Exception):
 
 def _load_config(path: str, node: str) -> RigConfig:
     try:
-        return RigConfig.from_params(load_param_file(path, node_name=node))
+        return RigConfig.from_params(load_param_file(path, node_name=node, on_warning=_warn))
     except (ParamFileError, ConfigError) as exc:
         raise UserError(f"{path}: {exc}" if isinstance(exc, ConfigError) else str(exc)) from None
+
+
+def _warn(message: str) -> None:
+    print(f"drill-sim: warning: {message}", file=sys.stderr)
 
 
 def _json_safe(value: Any) -> Any:

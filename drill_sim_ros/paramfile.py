@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import re
+import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -23,10 +25,13 @@ _SPECIAL_FLOATS = {
     "+.inf": math.inf, "+.Inf": math.inf, "+.INF": math.inf,
     "-.inf": -math.inf, "-.Inf": -math.inf, "-.INF": -math.inf,
 }
-_INT = re.compile(r"[+-]?[0-9]+")
-_FLOAT = re.compile(
-    r"[+-]?(([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE
-)
+# rcl tries C's strtol(text, 0) (decimal, 0x hex, 0 octal), then strtod (decimal and hex
+# floats, inf, infinity, nan), each only if it consumes the whole scalar without ERANGE.
+_INT = re.compile(r"([+-]?)(0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)")
+_DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+_HEX = re.compile(r"[+-]?0[xX]([0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)([pP][+-]?[0-9]+)?")
+_NAMED = re.compile(r"([+-]?)(inf|infinity|nan(\([0-9A-Za-z_]*\))?)", re.IGNORECASE)
+_INT64 = (-(2**63), 2**63 - 1)
 
 
 class ParamFileError(ValueError):
@@ -43,11 +48,39 @@ def typed_scalar(text: str, plain: bool = True) -> Any:
         return False
     if text in _SPECIAL_FLOATS:
         return _SPECIAL_FLOATS[text]
-    if _INT.fullmatch(text):
-        return int(text, 10)
-    if _FLOAT.fullmatch(text):
-        return float(text)
-    return text
+    number = _integer(text)
+    if number is None:
+        number = _double(text)
+    return text if number is None else number
+
+
+def _integer(text: str) -> int | None:
+    """strtol(text, NULL, 0) over the whole text, or None (also on overflow)."""
+    m = _INT.fullmatch(text)
+    if m is None:
+        return None
+    digits = m[2]
+    base = 16 if digits[:2] in ("0x", "0X") else 8 if digits.startswith("0") else 10
+    value = int(digits[2:] if base == 16 else digits, base)
+    value = -value if m[1] == "-" else value
+    return value if _INT64[0] <= value <= _INT64[1] else None
+
+
+def _double(text: str) -> float | None:
+    """strtod(text) over the whole text, or None (also on overflow or underflow)."""
+    named = _NAMED.fullmatch(text)
+    if named:
+        value = math.nan if named[2].lower().startswith("nan") else math.inf
+        return -value if named[1] == "-" else value
+    for pattern, parse in ((_DECIMAL, float), (_HEX, float.fromhex)):
+        m = pattern.fullmatch(text)
+        if m:
+            value = parse(text)
+            nonzero = any(c not in "0." for c in m[1])
+            if math.isinf(value) or (nonzero and abs(value) < sys.float_info.min):
+                return None  # ERANGE: rcl keeps the text as a string
+            return value
+    return None
 
 
 def _value(node: yaml.Node, where: str) -> Any:
@@ -89,16 +122,39 @@ def _matches(pattern: str, fq_name: str) -> bool:
     return re.fullmatch(regex, fq_name) is not None
 
 
-def load_param_text(text: str, node_name: str = "/rig", source: str = "<text>") -> dict[str, Any]:
-    """Parameters for ``node_name`` (fully qualified) from a parameter-file text, flattened."""
+Warn = Callable[[str], None]
+
+
+def load_param_text(text: str | bytes, node_name: str = "/rig", source: str = "<text>",
+                    on_warning: Warn | None = None) -> dict[str, Any]:
+    """Parameters for ``node_name`` (fully qualified) from a parameter-file text (or its
+    bytes: UTF-8, or UTF-16 with a byte-order mark, as libyaml reads them), flattened.
+
+    Like rcl, a file with no parameters for the node (empty, only comments, or only other
+    nodes' sections) gives no parameters; ``on_warning`` is told so."""
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
+        params = _parameters(root, node_name, source)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ParamFileError(f"{source}: not valid YAML{line}") from None
+        problem = getattr(exc, "problem", None) or getattr(exc, "reason", None)
+        raise ParamFileError(f"{source}: not valid YAML{line}"
+                             + (f" ({problem})" if problem else "")) from None
+    except RecursionError:
+        raise ParamFileError(f"{source}: nested too deeply to be a parameter file") from None
+    if params is None:
+        if on_warning is not None:
+            on_warning(f"{source} holds no parameters for node '{node_name}'; using the "
+                       f"defaults (as the rig does)")
+        return {}
+    return params
+
+
+def _parameters(root: yaml.Node | None, node_name: str, source: str) -> dict[str, Any] | None:
+    """The flattened parameters of ``node_name`` in the composed file, None if none."""
     if root is None:
-        raise ParamFileError(f"{source}: the file is empty")
+        return None
     if not isinstance(root, yaml.MappingNode):
         raise ParamFileError(f"{source}: expected 'NODE: ros__parameters: ...' at the top")
     params: dict[str, Any] = {}
@@ -117,16 +173,15 @@ def load_param_text(text: str, node_name: str = "/rig", source: str = "<text>") 
                 )
             _flatten(sub_value, "", params)
             found = True
-    if not found:
-        raise ParamFileError(f"{source}: no 'ros__parameters' section for node '{node_name}'")
-    return params
+    return params if found else None
 
 
-def load_param_file(path: str | Path, node_name: str = "/rig") -> dict[str, Any]:
+def load_param_file(path: str | Path, node_name: str = "/rig",
+                    on_warning: Warn | None = None) -> dict[str, Any]:
     """Read a parameter file for ``node_name``; raises ParamFileError with a one-line message."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except OSError as exc:
         raise ParamFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    return load_param_text(text, node_name, source=str(path))
+    return load_param_text(data, node_name, source=str(path), on_warning=on_warning)

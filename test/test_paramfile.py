@@ -45,10 +45,11 @@ other:
 
 @pytest.mark.parametrize(
     ("text", "message"),
-    [("", "empty"), ("rig: [1, 2]\n", "must hold 'ros__parameters'"),
+    [("rig: [1, 2]\n", "must hold 'ros__parameters'"),
      ("rig:\n  params:\n    a: 1\n", "expected 'ros__parameters'"),
-     ("foo:\n  ros__parameters:\n    a: 1\n", "no 'ros__parameters' section"),
      ("rig:\n  ros__parameters:\n    a: [[1]]\n", "nested lists"),
+     ("rig:\n  ros__parameters:\n    x: " + "{a: " * 3000 + "1" + "}" * 3000, "too deeply"),
+     ("\x00\x01binary", "not valid YAML"),
      ("rig:\n  ros__parameters:\n    a: [2900, 388.0]\n", "one type, got float and int"),
      ("rig: {ros__parameters: {a: 1}\n", "not valid YAML")],
 )
@@ -56,6 +57,19 @@ def test_bad_files_give_one_line_errors(text, message):
     with pytest.raises(ParamFileError, match=message) as err:
         load_param_text(text)
     assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("text", ["", "# only a comment\n", "foo:\n  ros__parameters:\n    a: 1\n"])
+def test_files_without_parameters_for_the_node_give_the_defaults_and_a_warning(text):
+    warnings = []
+    assert load_param_text(text, on_warning=warnings.append) == {}
+    assert len(warnings) == 1 and "no parameters for node '/rig'" in warnings[0]
+
+
+def test_utf16_files_read_like_libyaml(tmp_path):
+    path = tmp_path / "p.yaml"
+    path.write_bytes("rig:\n  ros__parameters:\n    rate_hz: 500.0\n".encode("utf-16"))
+    assert load_param_file(path) == {"rate_hz": 500.0}
 
 
 def test_missing_file(tmp_path):
