@@ -14,13 +14,17 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
+from .bag.errors import BagError
 from .paramfile import ParamFileError, load_param_file
-from .physics import ConfigError, RigConfig
+from .physics import ConfigError, RigConfig, StateError
 
+EXIT_FAILURE = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
@@ -51,15 +55,40 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
+def _writable_dir(directory: Path, option: str) -> None:
+    """UserError unless a file can be created in ``directory`` (tried, not guessed: the
+    permission bits say nothing for root or a read-only mount)."""
+    if not directory.is_dir():
+        raise UserError(f"{option}: directory {str(directory)!r} does not exist")
+    try:
+        tempfile.TemporaryFile(dir=directory).close()
+    except OSError as exc:
+        raise UserError(f"{option}: cannot write in {str(directory)!r} "
+                        f"({exc.strerror or exc})") from None
+
+
 def _writable_file(path: str | None, option: str) -> Path | None:
     if path is None:
         return None
     p = Path(path)
-    if not p.parent.is_dir():
-        raise UserError(f"{option}: directory {str(p.parent)!r} does not exist")
+    _writable_dir(p.parent, option)
     if p.is_dir():
         raise UserError(f"{option}: {path!r} is a directory")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise UserError(f"{option}: {path!r} is not writable")
     return p
+
+
+def _figure_format(path: Path) -> None:
+    """UserError unless matplotlib can write a figure with this file's extension."""
+    from matplotlib.figure import Figure
+
+    kinds = Figure().canvas.get_supported_filetypes()
+    suffix = path.suffix.lstrip(".").lower()
+    if suffix not in kinds:
+        what = f"a {path.suffix!r} figure" if path.suffix else f"{str(path)!r} (no extension)"
+        raise UserError(f"--plot: cannot draw {what}; use one of "
+                        f"{', '.join('.' + k for k in sorted(kinds))}")
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -82,12 +111,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists():
         raise UserError(f"--out: {args.out!r} already exists (bags are never overwritten)")
-    if not out.parent.is_dir():
-        raise UserError(f"--out: directory {str(out.parent)!r} does not exist")
+    _writable_dir(out.parent, "--out")
     summary_path = _writable_file(args.summary, "--summary")
     plot_path = _writable_file(args.plot, "--plot")
+    if plot_path is not None:
+        _figure_format(plot_path)
 
-    bag = OutputBag(out, compression=args.compression)
+    try:
+        bag = OutputBag(out, compression=args.compression)
+    except BagError as exc:
+        raise UserError(f"--out: {exc}") from None
     progress = tqdm(total=args.duration, unit="sim s", disable=not sys.stderr.isatty(),
                     mininterval=0.1, bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s "
                     "[{elapsed}<{remaining}, {rate_fmt}]")
@@ -100,15 +133,30 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(f"drill-sim: interrupted; the bag {args.out!r} holds what was simulated",
               file=sys.stderr)
         return EXIT_INTERRUPTED
+    except (StateError, BagError, OSError) as exc:  # a diverging state, a full disk
+        progress.close()
+        reason = " ".join(str(exc).split())
+        try:
+            bag.close()
+            kept = "holds the run up to that point"
+        except (BagError, OSError):
+            kept = "is incomplete; drill-sim bag reindex repairs what the disk holds"
+        print(f"drill-sim: error: {reason}; the bag {args.out!r} {kept}", file=sys.stderr)
+        return EXIT_FAILURE
     bag.close()
     summary = {"config": str(args.config), "bag": str(out), **result.summary}
     text = json.dumps(_json_safe(summary), indent=2)
-    if summary_path is not None:
-        summary_path.write_text(text + "\n", encoding="utf-8")
-    if plot_path is not None:
-        from .plots import paper_figure
+    try:
+        if summary_path is not None:
+            summary_path.write_text(text + "\n", encoding="utf-8")
+        if plot_path is not None:
+            from .plots import paper_figure
 
-        paper_figure(result.plot_rows, plot_path, title=f"drill-sim: {args.config}")
+            paper_figure(result.plot_rows, plot_path, title=f"drill-sim: {args.config}")
+    except OSError as exc:  # checked before the run; the disk filled up since
+        print(f"drill-sim: error: {exc.filename or args.summary}: {exc.strerror or exc}; the "
+              f"bag {args.out!r} is complete", file=sys.stderr)
+        return EXIT_FAILURE
     print(format_summary(summary))
     return 0
 
@@ -148,6 +196,7 @@ def cmd_params(args: argparse.Namespace) -> int:
         "drive_mode": config.drive.mode,
         "speed_setpoint": config.values["drive.speed_setpoint"],
         "rate_hz": config.rate_hz,
+        "substeps_per_step": config.substeps(),
         "units": {"inertia": "kg*m^2", "stiffness": "N*m/rad", "damping": "N*m*s/rad",
                   "ground_damping": "N*m*s/rad", "static_torque": "N*m",
                   "coulomb_torque": "N*m", "stribeck_speed": "rad/s",
@@ -169,6 +218,10 @@ def cmd_bag(args: argparse.Namespace) -> int:
             print(f"reindexed {args.bag}: metadata.yaml rebuilt from its MCAP files")
     except BagError as exc:
         raise UserError(str(exc)) from None
+    except OSError as exc:  # a full disk, a file that vanished
+        print(f"drill-sim: error: {args.bag}: {exc.strerror or exc}"
+              + (f" ({exc.filename})" if exc.filename else ""), file=sys.stderr)
+        return EXIT_FAILURE
     return 0
 
 
