@@ -32,10 +32,10 @@ setup(
     entry_points={
         "console_scripts": [
             "drill-sim = drill_sim_ros.cli:main",
-            "rig = drill_sim_ros.nodes.rig:main",
-            "controller = drill_sim_ros.nodes.controller:main",
-            "recorder = drill_sim_ros.nodes.recorder:main",
-            "replay = drill_sim_ros.nodes.replay:main",
+            "rig = drill_sim_ros.nodes.start:rig",
+            "controller = drill_sim_ros.nodes.start:controller",
+            "recorder = drill_sim_ros.nodes.start:recorder",
+            "replay = drill_sim_ros.nodes.start:replay",
         ],
     },
 )

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from . import lock
 from . import qos as qos_mod
 from .errors import BagError
 from .metadata import (
@@ -28,7 +29,6 @@ from .scanner import McapFileInfo, scan_mcap
 __all__ = ["format_info", "info", "reindex"]
 
 NO_MESSAGES_START = 2**63 - 1
-_BUSY_SECONDS = 3.0  # a file modified this recently may still be open in a recorder
 
 
 def info(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -187,8 +187,9 @@ def reindex(
     the same messages plus a summary and footer, so that readers that need one (``rosbags``)
     open it; the partial record at the end, unreadable anyway, is dropped. The rewritten file
     must read back through the ``mcap`` library (CRCs checked, same message count) before it
-    replaces the original; otherwise BagError and the original stays. A file modified in
-    the last few seconds (perhaps still being recorded) is left alone.
+    replaces the original; otherwise BagError and the original stays. A file that a writer
+    still holds (its ``flock``, released by the kernel when the writer dies) is refused with
+    BagError naming the process; a file nobody holds is repaired at once.
     Returns the new metadata (the inner mapping).
     """
     bag = Path(path)
@@ -205,10 +206,14 @@ def reindex(
         old_distro = parse_metadata(old).get("ros_distro")
     except Exception:
         old_distro = None
+    for p in files:
+        writer = lock.holder(p)
+        if writer is not None:
+            raise BagError(f"{p}: still being written by {writer}; stop it first")
     infos = [scan_mcap(p, i) for i, p in enumerate(files)]
     if repair:
         for i, fi in enumerate(infos):
-            if not fi.complete and time.time() - fi.path.stat().st_mtime > _BUSY_SECONDS:
+            if not fi.complete:
                 _repair_file(fi)
                 infos[i] = scan_mcap(fi.path, i)
     topics: dict[str, TopicStats] = {}

@@ -31,7 +31,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from . import msgdefs
+from . import lock, msgdefs
 from . import qos as qos_mod
 from . import records as rec
 from .errors import BagError
@@ -335,6 +335,7 @@ class BagWriter:
         rel = self._file_name(index)
         try:
             self._fh = open(self.path / rel, "xb")  # noqa: SIM115 - lives as long as the file
+            lock.hold(self._fh.fileno())  # tells reindex a writer is at work (bag/lock.py)
         except OSError as err:
             raise BagError(f"cannot create {self.path / rel}: {err.strerror}") from None
         self._files.append(FileStats(rel))

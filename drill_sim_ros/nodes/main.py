@@ -9,9 +9,14 @@ that a second Ctrl-C cannot interrupt.
 
 from __future__ import annotations
 
+import contextlib
+import io
+import os
+import re
 import signal
 import sys
-from collections.abc import Callable, Sequence
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -25,6 +30,33 @@ def one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
 
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _c_stderr() -> Iterator[io.StringIO]:
+    """Collect what C code writes to file descriptor 2 meanwhile: rcl logs "Failed to parse
+    global arguments" there before it raises, and the one-line error says it better."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    text = io.StringIO()
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield text
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            text.write(tmp.read().decode("utf-8", "replace"))
+
+
+def _without_source_paths(message: str) -> str:
+    """rcl's message without its ``, at /path/file.c:123`` trail."""
+    return re.sub(r",? at /\S+:\d+", "", message).strip()
 
 
 def error(prog: str, message: str) -> None:
@@ -43,11 +75,19 @@ def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = 
     the node and returns a code (default: spin until shutdown, 0); ``finish`` runs first in
     the clean-up and may return a non-zero code.
     """
+    # From here on a signal interrupts like Ctrl-C (rclpy chains its own handlers to these).
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
     try:
-        rclpy.init(args=args)
+        with _c_stderr() as rcl_log:
+            rclpy.init(args=args)
+    except KeyboardInterrupt:
+        rclpy.try_shutdown()
+        return 0
     except Exception as exc:  # rcl could not parse the arguments or a parameter file
-        error(prog, one_line(exc))
+        error(prog, _without_source_paths(one_line(exc)))
         return EXIT_USAGE
+    sys.stderr.write(rcl_log.getvalue())  # what rcl said on success (warnings) is kept
     try:
         node = make_node()
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -19,12 +19,6 @@ from drill_sim_ros.bag.reader import BagReader
 from drill_sim_ros.bag.writer import BagWriter
 
 
-def _age(path, seconds=60):
-    old = time.time() - seconds
-    for f in path.glob("*.mcap"):
-        os.utime(f, (old, old))
-
-
 def test_info_from_metadata(sample_bag):
     data = api.info(sample_bag)
     assert data["source"] == "metadata.yaml"
@@ -97,7 +91,6 @@ def test_reindex_after_simulated_crash(tmp_path):
     reader = BagReader(crashed)
     assert reader.message_count == 500
     assert any("truncated" in w for w in reader.warnings)
-    _age(crashed)
     meta = api.reindex(crashed)
     assert meta["message_count"] == 500
     doc = yaml.safe_load((crashed / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
@@ -118,7 +111,6 @@ def test_reindex_after_simulated_crash(tmp_path):
 
 def test_reindex_without_repair_leaves_files(tmp_path):
     crashed = _crash_copy(tmp_path)
-    _age(crashed)
     before = (crashed / "crashed_0.mcap").read_bytes()
     api.reindex(crashed, repair=False)
     assert (crashed / "crashed_0.mcap").read_bytes() == before
@@ -126,16 +118,23 @@ def test_reindex_without_repair_leaves_files(tmp_path):
     assert api.info(crashed)["source"] == "metadata.yaml"
 
 
-def test_reindex_skips_repair_of_recently_modified_file(tmp_path):
-    crashed = _crash_copy(tmp_path)
-    before = (crashed / "crashed_0.mcap").read_bytes()
-    api.reindex(crashed)  # just written: might still be recording, so metadata only
-    assert (crashed / "crashed_0.mcap").read_bytes() == before
+def test_reindex_refuses_a_file_a_writer_still_holds(tmp_path):
+    profile = [qos.publisher_profile(10)]
+    writer = BagWriter(tmp_path / "live", chunk_size=512)
+    writer.add_topic("/a", FLOAT64, profile)
+    for i in range(200):
+        writer.write("/a", cdr.encode_float64(float(i)), i, i)
+    writer.flush()
+    before = (tmp_path / "live" / "live_0.mcap").read_bytes()
+    with pytest.raises(BagError, match=rf"still being written by process {os.getpid()} "):
+        api.reindex(tmp_path / "live")
+    assert (tmp_path / "live" / "live_0.mcap").read_bytes() == before
+    writer.close()  # the lock goes with the file
+    assert api.reindex(tmp_path / "live")["message_count"] == 200
 
 
 def test_reindex_keeps_the_original_when_the_repair_does_not_read_back(tmp_path, monkeypatch):
     crashed = _crash_copy(tmp_path)
-    _age(crashed)
     before = (crashed / "crashed_0.mcap").read_bytes()
     checked = []
 
@@ -203,7 +202,6 @@ def test_kill_9_then_reindex_and_read(tmp_path):
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
     assert not (bag / "metadata.yaml").exists()
-    _age(bag)
     meta = api.reindex(bag)
     count = meta["message_count"]
     assert count > 100

@@ -3,7 +3,6 @@ rig + recorder round trip in separate processes, read back with rosbags and mcap
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
@@ -108,10 +107,7 @@ def test_kill_9_keeps_flushed_chunks_and_reindex_recovers(tmp_path, probe):
     proc.send_signal(signal.SIGKILL)
     proc.communicate(timeout=TIMEOUT)
     assert not (bag / "metadata.yaml").exists()
-    old = time.time() - 60
-    for f in bag.glob("*.mcap"):
-        os.utime(f, (old, old))
-    meta = api.reindex(bag)
+    meta = api.reindex(bag)  # at once: the kernel dropped the dead recorder's file lock
     assert meta["message_count"] == 300
     reader = BagReader(bag)
     values = [deserialize_message(m.data, Float64).data for m in reader.messages()]
@@ -120,6 +116,24 @@ def test_kill_9_keeps_flushed_chunks_and_reindex_recovers(tmp_path, probe):
 
     with AnyReader([bag]) as any_reader:
         assert sum(1 for _ in any_reader.messages()) == 300
+
+
+def test_reindex_refuses_a_bag_a_live_recorder_writes(tmp_path, probe):
+    bag = tmp_path / "live"
+    proc = start_recorder(bag, "topics:=[/rec_live]")
+    try:
+        publish_and_wait(probe, "/rec_live", 100)
+        assert wait_recorded(bag, 100)
+        run = subprocess.run([str(BIN / "drill-sim"), "bag", "reindex", str(bag)],
+                             capture_output=True, text=True, timeout=TIMEOUT)
+        lines = run.stderr.strip().splitlines()
+        assert run.returncode == 2 and len(lines) == 1, run.stderr
+        assert f"still being written by process {proc.pid} (recorder)" in lines[0]
+        assert not (bag / "metadata.yaml").exists()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=TIMEOUT)
+    assert proc.returncode == 0 and (bag / "metadata.yaml").exists()
 
 
 def test_existing_output_is_refused(tmp_path):

@@ -1,0 +1,44 @@
+"""Console entry points of the nodes: SIGINT/SIGTERM are taken first thing.
+
+Importing rclpy and the message packages takes about half a second; a signal in that time
+would otherwise print a ``KeyboardInterrupt`` traceback (or kill the process with the
+signal's status). These entry points install a handler that ends the process quietly with
+status 0 before anything is imported (nothing is open yet), then hand over to the node's
+``main``, whose :func:`drill_sim_ros.nodes.main.run_node` takes the signals over from there.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import signal
+
+
+def _quit(signum: int, frame: object) -> None:
+    os._exit(0)
+
+
+def _run(module: str) -> int:
+    signal.signal(signal.SIGINT, _quit)
+    signal.signal(signal.SIGTERM, _quit)
+    return importlib.import_module(f"drill_sim_ros.nodes.{module}").main()
+
+
+def rig() -> int:
+    """``rig``: the simulated rig."""
+    return _run("rig")
+
+
+def controller() -> int:
+    """``controller``: the top-drive stick-slip controller."""
+    return _run("controller")
+
+
+def recorder() -> int:
+    """``recorder``: record topics into a rosbag2 bag."""
+    return _run("recorder")
+
+
+def replay() -> int:
+    """``replay``: play a bag back."""
+    return _run("replay")

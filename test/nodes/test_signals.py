@@ -1,0 +1,60 @@
+"""SIGINT or SIGTERM at any moment of a node's life gives exit status 0 and no traceback:
+during the imports, rcl's start-up, node construction and spinning.
+
+The window covered starts when the interpreter runs the entry point; the first tens of
+milliseconds after exec belong to CPython's own start-up, where a signal still has its
+default action. By default a sample of moments runs; ``pytest -m exhaustive`` sweeps every
+50 ms from 0.1 s to 2 s."""
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+BIN = Path(sys.executable).parent
+EXECUTABLES = ("rig", "controller", "recorder")
+SAMPLE = (0.1, 0.25, 0.4, 0.45, 0.6, 1.0, 1.6)
+SWEEP = tuple(round(0.1 + 0.05 * k, 2) for k in range(39))
+
+
+def _signal_at(exe, sig, at, tmp_path):
+    args = [str(BIN / exe)]
+    if exe == "recorder":
+        args += ["--ros-args", "-p", f"output:={tmp_path / 'bag'}"]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            cwd=tmp_path)
+    time.sleep(at)
+    proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        _, err = proc.communicate()
+        pytest.fail(f"{exe} did not stop within 60 s of {sig.name} at {at} s")
+    assert proc.returncode == 0, f"{exe}, {sig.name} at {at} s: status {proc.returncode}\n{err}"
+    assert "Traceback" not in err and "Exception ignored" not in err, err
+
+
+def _check(exe, tmp_path):
+    if not (BIN / exe).exists():
+        pytest.skip(f"{exe} is not installed next to {sys.executable}")
+
+
+@pytest.mark.parametrize("exe", EXECUTABLES)
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("at", SAMPLE)
+def test_a_signal_at_a_sampled_moment_exits_0_quietly(exe, sig, at, tmp_path):
+    _check(exe, tmp_path)
+    _signal_at(exe, sig, at, tmp_path)
+
+
+@pytest.mark.exhaustive
+@pytest.mark.parametrize("exe", EXECUTABLES)
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("at", SWEEP)
+def test_a_signal_at_any_moment_exits_0_quietly(exe, sig, at, tmp_path):
+    _check(exe, tmp_path)
+    _signal_at(exe, sig, at, tmp_path)
