@@ -326,21 +326,29 @@ def main(args: list[str] | None = None) -> int:
     """Console entry point ``recorder``: 0 after SIGINT/SIGTERM, 2 on bad parameters or an
     existing output, 1 if the bag cannot be written."""
 
+    failure: list[str] = []
+
+    def report(node: RecorderNode, exc: BaseException) -> int:
+        if not failure:  # one line, however many writes failed
+            cause = exc.strerror if isinstance(exc, OSError) and exc.strerror else one_line(exc)
+            failure.append(f"cannot write the bag {node.output}: {cause}; it holds what "
+                           f"reached the disk (drill-sim bag reindex repairs it)")
+            error("recorder", failure[0])
+        return 1
+
     def spin(executor: SingleThreadedExecutor, node: RecorderNode) -> int:
         try:
             executor.spin()
-        except BagError as exc:
-            error("recorder", one_line(exc))
-            return 1
+        except (BagError, OSError) as exc:  # a full disk, a removed directory
+            return report(node, exc)
         return 0
 
     def finish(node: RecorderNode) -> int:
         try:
             node.close_bag()  # a second Ctrl-C must not cut the bag's summary short
         except (BagError, OSError) as exc:
-            error("recorder", one_line(exc))
-            return 1
-        return 0
+            return report(node, exc)
+        return 1 if failure else 0
 
     return run_node("recorder", RecorderNode, args, spin=spin, finish=finish)
 

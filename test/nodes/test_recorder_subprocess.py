@@ -3,6 +3,7 @@ rig + recorder round trip in separate processes, read back with rosbags and mcap
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -33,10 +34,8 @@ class Probe(RosGraph):
         super().__init__("test_probe", timeout=TIMEOUT)
 
 @pytest.fixture
-def probe():
-    p = Probe()
-    yield p
-    p.close()
+def probe(node_factory):
+    return node_factory(Probe)
 
 
 def start_recorder(out, *params):
@@ -134,6 +133,32 @@ def test_reindex_refuses_a_bag_a_live_recorder_writes(tmp_path, probe):
         proc.send_signal(signal.SIGINT)
         proc.communicate(timeout=TIMEOUT)
     assert proc.returncode == 0 and (bag / "metadata.yaml").exists()
+
+
+def test_a_full_disk_is_one_line_exit_1_and_the_bag_stays_readable(tmp_path, probe):
+    if os.geteuid() != 0 or subprocess.run(["unshare", "-m", "true"]).returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here (needs root and mount namespaces)")
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    script = (f"mount -t tmpfs -o size=200k tmpfs {disk} && {RECORDER} --ros-args -p "
+              f"output:={disk}/bag -p topics:=[/rec_full] -p compression:=none; "
+              f"echo rc=$?; {BIN / 'drill-sim'} bag info {disk}/bag > /dev/null && echo info=0")
+    proc = subprocess.Popen(["unshare", "-m", "sh", "-c", script], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    pub = probe.node.create_publisher(Float64, "/rec_full", QoSProfile(depth=1000))
+    assert probe.spin_until(lambda: pub.get_subscription_count() >= 1)
+    deadline = time.monotonic() + TIMEOUT
+    i = 0
+    while proc.poll() is None and time.monotonic() < deadline:  # until the disk is full
+        for _ in range(500):
+            pub.publish(Float64(data=float(i)))
+            i += 1
+        probe.spin_for(0.02)
+    out, err = proc.communicate(timeout=TIMEOUT)
+    lines = [line for line in err.strip().splitlines() if "[INFO]" not in line]
+    assert "rc=1" in out and "info=0" in out, out + err
+    assert len(lines) == 1 and "No space left on device" in lines[0], err
+    assert f"{disk}/bag" in lines[0] and "Traceback" not in err
 
 
 def test_existing_output_is_refused(tmp_path):
