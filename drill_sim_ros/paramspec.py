@@ -24,7 +24,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["INF", "KINDS", "ConfigError", "ParamSpec", "markdown_table", "validate"]
+__all__ = ["EXECUTOR", "INF", "KINDS", "ConfigError", "ParamSpec", "markdown_table", "validate"]
 
 INF = math.inf
 #: The value types a parameter can have (the ROS parameter types the nodes declare).
@@ -101,6 +101,13 @@ class ParamSpec:
         if hi is not None:
             return f"<= {hi:g}"
         return ""
+
+
+#: The nodes' ``executor`` parameter (rig, controller, recorder, replay, foxglove).
+EXECUTOR = ParamSpec("executor", "string", "events", "",
+                     "rclpy executor that spins the node: events (rclpy's EventsExecutor, less "
+                     "CPU per message) or single_threaded", choices=("events", "single_threaded"),
+                     read_only=True, scope="node")
 
 
 def _number(name: str, value: Any, unit: str, what: str = "") -> float:

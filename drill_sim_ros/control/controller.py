@@ -13,7 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ..paramspec import ParamSpec, validate
+from ..paramspec import EXECUTOR, ParamSpec, validate
 from .laws import (
     ConstantSpeed,
     Measurements,
@@ -75,6 +75,7 @@ CONTROLLER_PARAMETERS: tuple[ParamSpec, ...] = (
     _p("profile.damping", "string", "none", "",
                     "profile: damping law on top of the schedule: none, ztorque, softtorque",
                     choices=("none", "ztorque", "softtorque")),
+    EXECUTOR,
 )
 PARAMS: dict[str, ParamSpec] = {p.name: p for p in CONTROLLER_PARAMETERS}
 

@@ -19,7 +19,8 @@ import tempfile
 from collections.abc import Callable, Iterator, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.context import Context
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 EXIT_USAGE = 2
@@ -32,8 +33,38 @@ def one_line(exc: BaseException) -> str:
 
 
 
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
+class _Signals:
+    """SIGINT/SIGTERM while a node starts: remembered, never raised into whatever code runs
+    (numba's compiler, a ctypes callback); rclpy's own handlers, installed by ``rclpy.init``,
+    shut the context down and chain to this one."""
+
+    received = False
+
+    @classmethod
+    def take_over(cls) -> None:
+        signal.signal(signal.SIGINT, cls._note)
+        signal.signal(signal.SIGTERM, cls._note)
+
+    @classmethod
+    def _note(cls, signum: int, frame: object) -> None:
+        cls.received = True
+
+
+def make_executor(kind: str, context: Context | None = None,
+                  warn: Callable[[str], None] | None = None) -> Executor:
+    """The executor named by a node's ``executor`` parameter: ``events`` (rclpy's
+    EventsExecutor: about a third of the CPU per message) or ``single_threaded``; falls
+    back to the latter, with a warning, if the events executor cannot be created."""
+    if kind == "events":
+        try:
+            from rclpy.experimental import EventsExecutor
+
+            return EventsExecutor(context=context)
+        except Exception as exc:  # an rclpy without it, or a broken build
+            if warn is not None:
+                warn(f"executor 'events' is not available ({one_line(exc)}); "
+                     f"using single_threaded")
+    return SingleThreadedExecutor(context=context)
 
 
 @contextlib.contextmanager
@@ -67,17 +98,16 @@ def error(prog: str, message: str) -> None:
 def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = None, *,
              exit_codes: Sequence[tuple[type[BaseException] | tuple[type[BaseException], ...],
                                         int]] = (),
-             spin: Callable[[SingleThreadedExecutor, Node], int] | None = None,
+             spin: Callable[[Executor, Node], int] | None = None,
              finish: Callable[[Node], int] | None = None) -> int:
     """Init rclpy, build the node, spin it, shut down; return the process exit code.
 
     ``exit_codes`` maps start-up exception types to exit codes (others: 2). ``spin`` runs
     the node and returns a code (default: spin until shutdown, 0); ``finish`` runs first in
-    the clean-up and may return a non-zero code.
+    the clean-up and may return a non-zero code. The node's read-only ``executor``
+    parameter chooses the executor (:func:`make_executor`).
     """
-    # From here on a signal interrupts like Ctrl-C (rclpy chains its own handlers to these).
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
+    _Signals.take_over()
     try:
         with _c_stderr() as rcl_log:
             rclpy.init(args=args)
@@ -88,19 +118,27 @@ def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = 
         error(prog, _without_source_paths(one_line(exc)))
         return EXIT_USAGE
     sys.stderr.write(rcl_log.getvalue())  # what rcl said on success (warnings) is kept
+    if _Signals.received:
+        rclpy.try_shutdown()
+        return 0
     try:
         node = make_node()
     except (KeyboardInterrupt, ExternalShutdownException):
         rclpy.try_shutdown()
         return 0
     except Exception as exc:
-        stopped = not rclpy.ok()  # SIGINT/SIGTERM while starting up
+        stopped = _Signals.received or not rclpy.ok()  # SIGINT/SIGTERM while starting up
         rclpy.try_shutdown()
         if stopped:
             return 0
         error(prog, one_line(exc))
         return next((code for kinds, code in exit_codes if isinstance(exc, kinds)), EXIT_USAGE)
-    executor = SingleThreadedExecutor()
+    if _Signals.received or not rclpy.ok():
+        node.destroy_node()
+        rclpy.try_shutdown()
+        return 0
+    kind = node.get_parameter("executor").value if node.has_parameter("executor") else "events"
+    executor = make_executor(kind, warn=node.get_logger().warning)
     executor.add_node(node)
     code = 0
     try:

@@ -21,9 +21,9 @@ from rcl_interfaces.msg import (
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..paramspec import ParamSpec
+from ..paramspec import EXECUTOR, ParamSpec
 
-__all__ = ["NodeParameterError", "descriptor", "integers_as_doubles", "plain",
+__all__ = ["NodeParameterError", "declare_executor", "descriptor", "integers_as_doubles", "plain",
            "read_only_descriptor", "take_overrides"]
 
 ROS_TYPES = {
@@ -87,6 +87,13 @@ def integers_as_doubles(specs: Mapping[str, ParamSpec]
         return out
 
     return callback
+
+
+def declare_executor(node: Node, default: str = EXECUTOR.default) -> str:
+    """Declare the read-only ``executor`` parameter (:data:`drill_sim_ros.paramspec.EXECUTOR`)
+    on a node that has no parameter table of its own; its checked value."""
+    value = node.declare_parameter(EXECUTOR.name, default, descriptor(EXECUTOR)).value
+    return EXECUTOR.check(value)  # ConfigError: a one-line reason naming the parameter
 
 
 def take_overrides(node: Node) -> dict[str, Any]:

@@ -29,14 +29,14 @@ from typing import Any
 
 from rcl_interfaces.msg import ParameterType
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor
 from rclpy.node import Node
 
 from ..bag import BagError
 from ..bag import qos as bag_qos
 from ..bag.writer import BagWriter, default_bag_name
 from .main import error, one_line, run_node
-from .params import NodeParameterError
+from .params import NodeParameterError, declare_executor
 from .params import read_only_descriptor as _descriptor
 from .qos import import_message_type, profile_from_qos, qos_from_profile, topic_list
 
@@ -112,6 +112,9 @@ class RecorderNode(Node):
         self.declare_parameter(
             "max_bag_size", 0, _descriptor(0, "split after bytes (0: never)", dynamic=True)
         )
+        # rclpy Jazzy's EventsExecutor cannot hand message info (send and receive times) to
+        # a callback, so the recorder runs single-threaded unless told otherwise.
+        self.executor_kind = declare_executor(self, default="single_threaded")
         output = str(self._param("output", str))
         try:
             topics = topic_list(self.get_parameter("topics").value, "topics")
@@ -249,11 +252,13 @@ class RecorderNode(Node):
         qos = qos_from_profile(entry.request, depth=SUBSCRIPTION_DEPTH)
         write = self.writer.write
         now = self.get_clock().now
-        use_sim_time = self.use_sim_time
+        # Log times from the node's clock with sim time, and with the events executor, whose
+        # callbacks get no receive time: then every message of a burst is stamped in order.
+        clock_times = self.use_sim_time or self.executor_kind == "events"
         holder: list = []
 
         def record(data: bytes, info: dict[str, Any]) -> None:
-            self._record_one(name, entry, data, info, write, now, use_sim_time)
+            self._record_one(name, entry, data, info, write, now, clock_times)
             if not holder:
                 return
             handle = holder[0].handle
@@ -263,16 +268,21 @@ class RecorderNode(Node):
                     got = handle.take_message(entry.msg_type, True)
                     if got is None:
                         break
-                    self._record_one(name, entry, got[0], got[1], write, now, use_sim_time)
+                    self._record_one(name, entry, got[0], got[1], write, now, clock_times)
                     taken += 1
 
-        sub = self.create_subscription(entry.msg_type, name, record, qos, raw=True)
+        if self.executor_kind == "events":  # data only (see _setup)
+            def callback(data: bytes) -> None:
+                record(data, {})
+        else:
+            callback = record
+        sub = self.create_subscription(entry.msg_type, name, callback, qos, raw=True)
         holder.append(sub)
         self.get_logger().info(f"recording {name} [{entry.type_name}]")
         return sub
 
-    def _record_one(self, name, entry, data, info, write, now, use_sim_time) -> None:
-        if use_sim_time:
+    def _record_one(self, name, entry, data, info, write, now, clock_times) -> None:
+        if clock_times:
             log_time = now().nanoseconds
         else:
             log_time = info.get("received_timestamp") or now().nanoseconds
@@ -336,7 +346,7 @@ def main(args: list[str] | None = None) -> int:
             error("recorder", failure[0])
         return 1
 
-    def spin(executor: SingleThreadedExecutor, node: RecorderNode) -> int:
+    def spin(executor: Executor, node: RecorderNode) -> int:
         try:
             executor.spin()
         except (BagError, OSError) as exc:  # a full disk, a removed directory

@@ -33,7 +33,7 @@ from typing import Any
 
 from rcl_interfaces.msg import ParameterType
 from rclpy.duration import Duration
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -42,7 +42,7 @@ from ..bag import BagError, cdr
 from ..bag import qos as bag_qos
 from ..bag.reader import BagReader
 from .main import error, run_node
-from .params import NodeParameterError
+from .params import NodeParameterError, declare_executor
 from .params import read_only_descriptor as _descriptor
 from .qos import import_message_type, qos_from_profile, topic_list
 
@@ -109,6 +109,7 @@ class ReplayNode(Node):
             0,
             _descriptor(ParameterType.PARAMETER_INTEGER, "matched subscriptions to wait for"),
         )
+        declare_executor(self)
         path = self.get_parameter("bag").value
         if not isinstance(path, str) or not path:
             raise ReplayParameterError("parameter bag: required (a bag directory or .mcap file)")
@@ -297,7 +298,7 @@ def main(args: list[str] | None = None) -> int:
     """Console entry point ``replay``: 0 at the end of the bag (or on SIGINT/SIGTERM),
     1 for an unplayable bag, 2 for bad parameters."""
 
-    def spin(executor: SingleThreadedExecutor, node: ReplayNode) -> int:
+    def spin(executor: Executor, node: ReplayNode) -> int:
         while not node.done.is_set():
             executor.spin_once(timeout_sec=0.05)
         if node.error:

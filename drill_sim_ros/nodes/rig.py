@@ -28,7 +28,7 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -501,7 +501,7 @@ class RigNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Console entry point ``rig``: exit 0 on SIGINT/SIGTERM, 2 on bad parameters."""
 
-    def spin(executor: SingleThreadedExecutor, node: RigNode) -> int:
+    def spin(executor: Executor, node: RigNode) -> int:
         if not node.lockstep:
             # Bound how long the executor thread can keep the pacing thread off the GIL.
             sys.setswitchinterval(0.001)

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..paramspec import INF, ParamSpec, validate
+from ..paramspec import EXECUTOR, INF, ParamSpec, validate
 from .chain import Chain, chain_from_geometry, chain_from_lumped
 from .drive import DRIVE_MODES, DriveParams
 from .errors import ConfigError
@@ -112,6 +112,7 @@ PARAMETERS: tuple[ParamSpec, ...] = (
        scope="node"),
     _p("use_sim_time", "bool", False, "", "rclpy's; the rig is the clock source",
        scope="node"),
+    EXECUTOR,
 )
 
 SPECS: dict[str, ParamSpec] = {spec.name: spec for spec in PARAMETERS}

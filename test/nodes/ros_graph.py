@@ -1,15 +1,18 @@
 """A fresh rclpy context with one executor, the pattern rclpy's own tests use.
 
 Every in-process node test builds its graph on ``RosGraph`` so that tests never share a
-context; conditions are polled (``spin_until``), never timed.
+context; conditions are polled (``spin_until``), never timed. ``RosGraph.executor_kind``
+chooses the executor (``events`` or ``single_threaded``, as the nodes' ``executor``
+parameter does); the ``node_factory`` fixture runs every test on both.
 """
 
 import time
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+
+from drill_sim_ros.nodes.main import make_executor
 
 TIMEOUT = 30.0
 
@@ -17,11 +20,13 @@ TIMEOUT = 30.0
 class RosGraph:
     """Owns a Context, an executor and the nodes added to it; ``close()`` tears all down."""
 
+    executor_kind = "single_threaded"
+
     def __init__(self, probe_name: str | None = None, timeout: float = TIMEOUT) -> None:
         self.timeout = timeout
         self.context = Context()
         rclpy.init(context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = make_executor(self.executor_kind, self.context)
         self._nodes: list[Node] = []
         self.node = self.create_node(probe_name) if probe_name else None
 

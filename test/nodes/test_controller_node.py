@@ -27,6 +27,12 @@ class Harness(RosGraph):
         self.commands = []
         self.rig.create_subscription(Float64, "cmd_speed",
                                      lambda msg: self.commands.append(msg.data), 100)
+        self.fed = {}
+        self.rig.create_timer(0.01, lambda: self.measure(**self.fed))
+
+    def feed(self, **values):
+        """Keep publishing these measurements at 100 Hz, as the rig does."""
+        self.fed = values
 
     def measure(self, speed=None, torque=None, motor=None):
         for name, value in (("top_drive_speed", speed), ("string_torque", torque),
@@ -56,8 +62,8 @@ def test_waits_for_speed_then_ramps_on_wall_time(harness):
     assert h.spin_until(lambda: connected(h))
     h.spin_for(0.3)
     assert h.commands == []  # nothing before the top drive's speed is known
-    assert h.spin_until(lambda: (h.measure(speed=0.0, torque=0.0) or True) and
-                        len(h.commands) >= 20)
+    h.feed(speed=0.0, torque=0.0)
+    assert h.spin_until(lambda: len(h.commands) >= 20)
     assert h.commands[0] < 5.0
     assert all(b >= a for a, b in zip(h.commands, h.commands[1:], strict=False))
     assert max(h.commands) <= 50.0
@@ -111,8 +117,8 @@ def test_mode_changes_at_run_time_over_the_parameter_service(harness):
     h.executor.add_node(client_node)
     client = AsyncParameterClient(client_node, "controller")
     assert h.spin_until(lambda: client.services_are_ready())
-    assert h.spin_until(lambda: (h.measure(speed=50.0, torque=38000.0) or True)
-                        and len(h.commands) >= 3)
+    h.feed(speed=50.0, torque=38000.0)
+    assert h.spin_until(lambda: len(h.commands) >= 3)
     future = client.set_parameters([Parameter("mode", value="ztorque")])
     assert h.spin_until(future.done)
     assert future.result().results[0].successful
@@ -123,12 +129,12 @@ def test_mode_changes_at_run_time_over_the_parameter_service(harness):
     # Let ztorque's filter start from the steady 38 kN*m (mode changes are bumpless: it
     # starts from the torque of its first update), then step the torque.
     h.commands.clear()
-    assert h.spin_until(lambda: (h.measure(speed=50.0, torque=38000.0) or True)
-                        and len(h.commands) >= 3)
+    h.feed(speed=50.0, torque=38000.0)
+    assert h.spin_until(lambda: len(h.commands) >= 3)
     # A torque rise of 4094 N*m slows the top drive by about 4094 / 409.4 = 10 rad/s.
     h.commands.clear()
-    assert h.spin_until(lambda: (h.measure(speed=50.0, torque=38000.0 + 4094.0) or True)
-                        and len(h.commands) >= 3 and h.commands[-1] < 45.0)
+    h.feed(speed=50.0, torque=38000.0 + 4094.0)
+    assert h.spin_until(lambda: len(h.commands) >= 3 and h.commands[-1] < 45.0)
     assert min(h.commands) > 35.0
     client_node.destroy_node()
 

@@ -29,7 +29,7 @@ class Graph(RosGraph):
         self.out = tmp_path / params.pop("name", "bag")
         self.probe = self.create_node("probe")
         self.recorder = None
-        self.params = {"output": str(self.out), **params}
+        self.params = {"output": str(self.out), "executor": self.executor_kind, **params}
 
     def start_recorder(self):
         overrides = [Parameter(k, value=v) for k, v in self.params.items()]
@@ -184,7 +184,10 @@ def test_sim_time_log_times(graph):
     reader = g.close_bag()
     (msg,) = list(reader.messages(["/sim_data"]))
     assert msg.log_time_ns == 42 * 10**9
-    assert msg.publish_time_ns > 42 * 10**9  # the source stamp is wall time
+    if g.executor_kind == "events":  # no message info: the log time stands for both
+        assert msg.publish_time_ns == msg.log_time_ns
+    else:
+        assert msg.publish_time_ns > 42 * 10**9  # the source stamp is wall time
 
 
 def test_split_by_duration(graph):

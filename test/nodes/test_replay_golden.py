@@ -7,9 +7,9 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import pytest
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
@@ -18,6 +18,7 @@ from std_msgs.msg import Float64
 
 from drill_sim_ros import topics
 from drill_sim_ros.bag.reader import BagReader
+from drill_sim_ros.nodes.main import make_executor
 from drill_sim_ros.nodes.replay import ReplayNode
 from drill_sim_ros.nodes.rig import RigNode
 
@@ -51,7 +52,8 @@ def test_golden_bag_is_small_and_consistent():
     assert min(r.velocity[1] for r in rows[200:]) == 0.0  # the bit sticks: stick-slip
 
 
-def test_replayed_commands_reproduce_recorded_outputs():
+@pytest.mark.parametrize("executor_kind", ["events", "single_threaded"])
+def test_replayed_commands_reproduce_recorded_outputs(executor_kind):
     commands, golden_rows, golden_floats = _golden()
     context = Context()
     rclpy.init(context=context)
@@ -80,7 +82,7 @@ def test_replayed_commands_reproduce_recorded_outputs():
             autostart=False,
         )
         nodes.append(replay)
-        executor = SingleThreadedExecutor(context=context)
+        executor = make_executor(executor_kind, context)
         for n in nodes:
             executor.add_node(n)
 
