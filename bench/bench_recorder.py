@@ -71,7 +71,11 @@ PUBLISHER = textwrap.dedent(
 )
 
 
-def _start_recorder(out: Path, topics: list[str], compression: str, *extra: str):
+EXECUTORS = ("events", "single_threaded")
+
+
+def _start_recorder(out: Path, topics: list[str], compression: str, executor: str,
+                    *extra: str):
     cmd = [
         str(BIN / "recorder"),
         "--ros-args",
@@ -83,6 +87,8 @@ def _start_recorder(out: Path, topics: list[str], compression: str, *extra: str)
         f"compression:={compression}",
         "-p",
         "topics:=[" + ", ".join(topics) + "]",
+        "-p",
+        f"executor:={executor}",
         *extra,
     ]
     return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -113,10 +119,11 @@ def _wait_subscribed(rec: psutil.Process, seconds: float = 3.0) -> None:
     time.sleep(seconds)  # the recorder needs a discovery round before the publisher starts
 
 
-def bench_throughput(rate: int, seconds: float, compression: str, tmp: Path) -> dict:
-    out = tmp / f"tp_{compression}_{rate}"
+def bench_throughput(rate: int, seconds: float, compression: str, executor: str,
+                     tmp: Path) -> dict:
+    out = tmp / f"tp_{compression}_{rate}_{executor}"
     count = int(rate * seconds)
-    rec = _start_recorder(out, ["/bench"], compression)
+    rec = _start_recorder(out, ["/bench"], compression, executor)
     proc = psutil.Process(rec.pid)
     try:
         _wait_subscribed(proc, 1.0)
@@ -167,7 +174,7 @@ rig:
 """
 
 
-def bench_rig(minutes: list[float], tmp: Path) -> dict:
+def bench_rig(minutes: list[float], executor: str, tmp: Path) -> dict:
     params = tmp / "rig_1khz.yaml"
     params.write_text(RIG_PARAMS)
     rig = subprocess.Popen(
@@ -176,9 +183,9 @@ def bench_rig(minutes: list[float], tmp: Path) -> dict:
         stderr=subprocess.PIPE,
         text=True,
     )
-    out = tmp / "rig_bag"
+    out = tmp / f"rig_bag_{executor}"
     time.sleep(3.0)  # the rig compiles/loads its physics before publishing
-    rec = _start_recorder(out, [], "zstd")
+    rec = _start_recorder(out, [], "zstd", executor)
     proc = psutil.Process(rec.pid)
     samples = []
     try:
@@ -235,25 +242,29 @@ def main() -> int:
     parser.add_argument("--skip-rig", action="store_true")
     args = parser.parse_args()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    rates = args.rates or ([20000] if args.quick else [20000, 30000, 40000])
+    rates = args.rates or ([20000, 40000] if args.quick else [20000, 30000, 40000, 50000])
     seconds = args.seconds or (3.0 if args.quick else 10.0)
     minutes = args.memory_minutes or ([0.25] if args.quick else [1.0, 10.0])
-    result: dict = {"throughput": {}, "rig_1khz": None}
+    result: dict = {"throughput": {}, "rig_1khz": {}}
     with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmp_name:
         tmp = Path(tmp_name)
-        for compression in ("zstd", "none"):
-            runs = []
-            for rate in rates:
-                print(f"bench_recorder: {compression} {rate}/s", file=sys.stderr, flush=True)
-                runs.append(bench_throughput(rate, seconds, compression, tmp))
-            ok = [r["published_rate"] for r in runs if r.get("zero_loss")]
-            result["throughput"][compression] = {
-                "max_zero_loss_rate": max(ok) if ok else 0,
-                "runs": runs,
-            }
+        for executor in EXECUTORS:  # side by side in the same run
+            for compression in ("zstd", "none"):
+                runs = []
+                for rate in rates:
+                    print(f"bench_recorder: {executor} {compression} {rate}/s", file=sys.stderr,
+                          flush=True)
+                    runs.append(bench_throughput(rate, seconds, compression, executor, tmp))
+                ok = [r["published_rate"] for r in runs if r.get("zero_loss")]
+                result["throughput"][f"{executor}/{compression}"] = {
+                    "max_zero_loss_rate": max(ok) if ok else 0,
+                    "runs": runs,
+                }
         if not args.skip_rig:
-            print(f"bench_recorder: rig at 1 kHz for {max(minutes)} min", file=sys.stderr)
-            result["rig_1khz"] = bench_rig(minutes, tmp)
+            for executor in EXECUTORS:
+                print(f"bench_recorder: {executor}, rig at 1 kHz for {max(minutes)} min",
+                      file=sys.stderr)
+                result["rig_1khz"][executor] = bench_rig(minutes, executor, tmp)
     print(json.dumps(result, indent=2))
     return 0
 

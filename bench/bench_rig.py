@@ -39,26 +39,30 @@ import psutil
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from drill_sim_ros.nodes.main import make_executor
+
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 QOS = QoSProfile(depth=1000)
 
 
-def rig_command() -> list[str]:
-    exe = Path(sys.executable).parent / "rig"
-    return [str(exe)] if exe.exists() else [sys.executable, "-m", "drill_sim_ros.nodes.rig"]
+EXECUTORS = ("events", "single_threaded")
+
+
+def node_command(name: str) -> list[str]:
+    exe = Path(sys.executable).parent / name
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", f"drill_sim_ros.nodes.{name}"]
 
 
 class Rig:
-    """The rig as a separate process."""
+    """A node (the rig unless ``name`` says otherwise) as a separate process."""
 
-    def __init__(self, *params: str) -> None:
-        args = [*rig_command(), "--ros-args"]
+    def __init__(self, *params: str, name: str = "rig") -> None:
+        args = [*node_command(name), "--ros-args"]
         for p in params:
             args += ["-p", p]
         self.proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
@@ -88,11 +92,11 @@ class Rig:
 class Observer:
     """rclpy side: a node in a fresh context with an executor."""
 
-    def __init__(self) -> None:
+    def __init__(self, executor: str = "single_threaded") -> None:
         self.context = Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node("bench_observer", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = make_executor(executor, self.context)
         self.executor.add_node(self.node)
         self.diags: list[tuple[float, dict[str, str]]] = []
         self.node.create_subscription(DiagnosticArray, "diagnostics", self._on_diag, QOS)
@@ -252,8 +256,10 @@ def bench_fast(seconds: float, follow_clock: bool) -> dict:
             "target_50x": factor >= 50.0}
 
 
-def bench_lockstep(seconds: float) -> dict:
-    obs = Observer()
+def bench_lockstep(seconds: float, executor: str) -> dict:
+    """A Python controller in another process (this one) driving a lockstep rig: one
+    command per 10-step period; both sides spun by ``executor``."""
+    obs = Observer(executor)
     pub = obs.node.create_publisher(Float64, "cmd_speed", 100)
     cmd = Float64(data=50.0)
     state = {"last": -1, "steps": 0, "t_first": None, "t_last": None}
@@ -271,7 +277,7 @@ def bench_lockstep(seconds: float) -> dict:
         state["t_last"] = now
         pub.publish(cmd)
 
-    rig = Rig("lockstep:=true")
+    rig = Rig("lockstep:=true", f"executor:={executor}")
     try:
         obs.node.create_subscription(JointState, "joint_states", on_joints, QOS)
         if not obs.spin_until(lambda: state["steps"] > 10, 120.0):
@@ -290,7 +296,39 @@ def bench_lockstep(seconds: float) -> dict:
             "x_real_time": round(rate / 100, 2), "control_steps": state["steps"],
             "sim_time_reached_s": round(sim, 2),
             "rig_cpu_percent_of_one_core": round(100 * (cpu1 - cpu0) / wall, 1),
-            "target_500_per_s": rate >= 500.0}
+            "target_2000_per_s": rate >= 2000.0}
+
+
+def bench_controller(seconds: float, executor: str) -> dict:
+    """The controller node's CPU with its three inputs at 1 kHz each (from this process)."""
+    obs = Observer("single_threaded")
+    pubs = [obs.node.create_publisher(Float64, t, 100)
+            for t in ("top_drive_speed", "string_torque", "motor_torque")]
+    commands = []
+    obs.node.create_subscription(Float64, "cmd_speed", commands.append, QOS)
+    ctl = Rig(f"executor:={executor}", name="controller")
+    try:
+        if not obs.spin_until(lambda: all(p.get_subscription_count() for p in pubs), 60.0):
+            raise RuntimeError("controller did not subscribe")
+        msg = Float64(data=50.0)
+        cpu0, t0 = ctl.cpu_seconds(), time.monotonic()
+        k = 0
+        while time.monotonic() - t0 < seconds:
+            k += 1
+            for p in pubs:
+                p.publish(msg)
+            obs.executor.spin_once(timeout_sec=0.0)
+            delay = t0 + k * 1e-3 - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+        wall = time.monotonic() - t0
+        cpu1 = ctl.cpu_seconds()
+        obs.spin_for(0.2)
+    finally:
+        ctl.stop()
+        obs.close()
+    return {"inputs_per_s": round(3 * k / wall), "cmd_speed_received": len(commands),
+            "controller_cpu_percent_of_one_core": round(100 * (cpu1 - cpu0) / wall, 1)}
 
 
 def main() -> int:
@@ -306,6 +344,7 @@ def main() -> int:
     mem = args.memory_seconds or (30.0 if q else 600.0)
     fast = args.fast_seconds or (5.0 if q else 15.0)
     lock = args.lockstep_seconds or (5.0 if q else 20.0)
+    ctl = 5.0 if q else 20.0
     started = time.monotonic()
     def guarded(fn, *a):
         try:
@@ -320,7 +359,9 @@ def main() -> int:
         "real_time": guarded(bench_real_time, rt, mem),
         "as_fast_as_possible": {"no_subscribers": guarded(bench_fast, fast, False),
                                 "with_clock_follower": guarded(bench_fast, fast, True)},
-        "lockstep": guarded(bench_lockstep, lock),
+        # the two executors side by side in the same run
+        "lockstep": {e: guarded(bench_lockstep, lock, e) for e in EXECUTORS},
+        "controller_1khz_inputs": {e: guarded(bench_controller, ctl, e) for e in EXECUTORS},
     }
     result["machine"]["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
     result["bench_wall_s"] = round(time.monotonic() - started, 1)

@@ -104,9 +104,9 @@ class ParamSpec:
 
 
 #: The nodes' ``executor`` parameter (rig, controller, recorder, replay, foxglove).
-EXECUTOR = ParamSpec("executor", "string", "events", "",
-                     "rclpy executor that spins the node: events (rclpy's EventsExecutor, less "
-                     "CPU per message) or single_threaded", choices=("events", "single_threaded"),
+EXECUTOR = ParamSpec("executor", "string", "single_threaded", "",
+                     "rclpy executor that spins the node: single_threaded or events (rclpy's "
+                     "experimental EventsExecutor)", choices=("single_threaded", "events"),
                      read_only=True, scope="node")
 
 

@@ -34,20 +34,35 @@ def one_line(exc: BaseException) -> str:
 
 
 class _Signals:
-    """SIGINT/SIGTERM while a node starts: remembered, never raised into whatever code runs
-    (numba's compiler, a ctypes callback); rclpy's own handlers, installed by ``rclpy.init``,
-    shut the context down and chain to this one."""
+    """SIGINT/SIGTERM. While a node starts they are only remembered, never raised into
+    whatever code runs then (numba's compiler, a ctypes callback); once the executor spins
+    they interrupt it like Ctrl-C (rclpy's own handlers, installed by ``rclpy.init``, chain
+    to these; the EventsExecutor stops on nothing else)."""
 
     received = False
+    spinning = False
 
     @classmethod
     def take_over(cls) -> None:
+        cls.received = cls.spinning = False
         signal.signal(signal.SIGINT, cls._note)
         signal.signal(signal.SIGTERM, cls._note)
 
     @classmethod
     def _note(cls, signum: int, frame: object) -> None:
         cls.received = True
+        if cls.spinning:
+            raise KeyboardInterrupt
+
+
+def spin_forever(executor: Executor) -> None:
+    """Spin until shutdown or a signal. The EventsExecutor's ``spin`` never returns to Python,
+    so neither SIGINT nor SIGTERM would reach it: it is spun in short ``spin_once`` calls."""
+    if isinstance(executor, SingleThreadedExecutor):
+        executor.spin()
+        return
+    while rclpy.ok(context=executor.context):
+        executor.spin_once(timeout_sec=0.1)
 
 
 def make_executor(kind: str, context: Context | None = None,
@@ -133,17 +148,24 @@ def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = 
             return 0
         error(prog, one_line(exc))
         return next((code for kinds, code in exit_codes if isinstance(exc, kinds)), EXIT_USAGE)
-    if _Signals.received or not rclpy.ok():
+    kind = (node.get_parameter("executor").value if node.has_parameter("executor")
+            else "single_threaded")
+    try:
+        executor = make_executor(kind, warn=node.get_logger().warning)
+        executor.add_node(node)
+    except Exception:  # the context went away: a signal while starting up
+        if rclpy.ok() and not _Signals.received:
+            raise
         node.destroy_node()
         rclpy.try_shutdown()
         return 0
-    kind = node.get_parameter("executor").value if node.has_parameter("executor") else "events"
-    executor = make_executor(kind, warn=node.get_logger().warning)
-    executor.add_node(node)
     code = 0
     try:
-        if spin is None:
-            executor.spin()
+        _Signals.spinning = True
+        if _Signals.received or not rclpy.ok():  # a signal during start-up: just clean up
+            pass
+        elif spin is None:
+            spin_forever(executor)
         else:
             code = spin(executor, node)
     except (KeyboardInterrupt, ExternalShutdownException):

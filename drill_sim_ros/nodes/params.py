@@ -89,10 +89,10 @@ def integers_as_doubles(specs: Mapping[str, ParamSpec]
     return callback
 
 
-def declare_executor(node: Node, default: str = EXECUTOR.default) -> str:
+def declare_executor(node: Node) -> str:
     """Declare the read-only ``executor`` parameter (:data:`drill_sim_ros.paramspec.EXECUTOR`)
     on a node that has no parameter table of its own; its checked value."""
-    value = node.declare_parameter(EXECUTOR.name, default, descriptor(EXECUTOR)).value
+    value = node.declare_parameter(EXECUTOR.name, EXECUTOR.default, descriptor(EXECUTOR)).value
     return EXECUTOR.check(value)  # ConfigError: a one-line reason naming the parameter
 
 

@@ -35,7 +35,7 @@ from rclpy.node import Node
 from ..bag import BagError
 from ..bag import qos as bag_qos
 from ..bag.writer import BagWriter, default_bag_name
-from .main import error, one_line, run_node
+from .main import error, one_line, run_node, spin_forever
 from .params import NodeParameterError, declare_executor
 from .params import read_only_descriptor as _descriptor
 from .qos import import_message_type, profile_from_qos, qos_from_profile, topic_list
@@ -113,8 +113,8 @@ class RecorderNode(Node):
             "max_bag_size", 0, _descriptor(0, "split after bytes (0: never)", dynamic=True)
         )
         # rclpy Jazzy's EventsExecutor cannot hand message info (send and receive times) to
-        # a callback, so the recorder runs single-threaded unless told otherwise.
-        self.executor_kind = declare_executor(self, default="single_threaded")
+        # a callback: with it, the recorder stamps messages from its clock.
+        self.executor_kind = declare_executor(self)
         output = str(self._param("output", str))
         try:
             topics = topic_list(self.get_parameter("topics").value, "topics")
@@ -348,7 +348,7 @@ def main(args: list[str] | None = None) -> int:
 
     def spin(executor: Executor, node: RecorderNode) -> int:
         try:
-            executor.spin()
+            spin_forever(executor)
         except (BagError, OSError) as exc:  # a full disk, a removed directory
             return report(node, exc)
         return 0

@@ -47,7 +47,7 @@ from ..pacing import (
     steps_per_period,
 )
 from ..physics import COLUMN, PARAMETERS, SPECS, Commands, ConfigError, RigConfig, RigModel
-from .main import one_line, run_node
+from .main import one_line, run_node, spin_forever
 from .params import descriptor, integers_as_doubles, plain, take_overrides
 
 __all__ = ["COMMAND_QOS", "FLOAT_TOPICS", "OUTPUT_QOS", "RigNode", "main"]
@@ -505,7 +505,7 @@ def main(args: list[str] | None = None) -> int:
         if not node.lockstep:
             # Bound how long the executor thread can keep the pacing thread off the GIL.
             sys.setswitchinterval(0.001)
-        executor.spin()
+        spin_forever(executor)
         return 0
 
     return run_node("rig", RigNode, args, spin=spin)

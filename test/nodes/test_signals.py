@@ -20,10 +20,10 @@ SAMPLE = (0.1, 0.25, 0.4, 0.45, 0.6, 1.0, 1.6)
 SWEEP = tuple(round(0.1 + 0.05 * k, 2) for k in range(39))
 
 
-def _signal_at(exe, sig, at, tmp_path):
-    args = [str(BIN / exe)]
+def _signal_at(exe, sig, at, tmp_path, executor="single_threaded"):
+    args = [str(BIN / exe), "--ros-args", "-p", f"executor:={executor}"]
     if exe == "recorder":
-        args += ["--ros-args", "-p", f"output:={tmp_path / 'bag'}"]
+        args += ["-p", f"output:={tmp_path / 'bag'}"]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             cwd=tmp_path)
     time.sleep(at)
@@ -49,6 +49,13 @@ def _check(exe, tmp_path):
 def test_a_signal_at_a_sampled_moment_exits_0_quietly(exe, sig, at, tmp_path):
     _check(exe, tmp_path)
     _signal_at(exe, sig, at, tmp_path)
+
+
+@pytest.mark.parametrize("exe", EXECUTABLES)
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_stops_a_node_on_the_events_executor(exe, sig, tmp_path):
+    _check(exe, tmp_path)
+    _signal_at(exe, sig, 2.0, tmp_path, executor="events")
 
 
 @pytest.mark.exhaustive
