@@ -15,10 +15,12 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
+        (f"share/{PACKAGE}/foxglove", glob("foxglove/*.json")),
     ],
     # Every third-party module the package imports (test/test_dependencies.py checks it).
     # ROS 2 itself comes from a ROS install (package.xml) or, for pip users, the `ros` extra.
-    install_requires=["numpy", "numba", "mcap", "matplotlib", "PyYAML", "zstandard", "tqdm"],
+    install_requires=["numpy", "numba", "mcap", "matplotlib", "PyYAML", "zstandard", "tqdm",
+                      "foxglove-sdk"],
     extras_require={
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
         "lz4": ["lz4"],  # reading bags with lz4-compressed chunks (written by other tools)
@@ -36,6 +38,7 @@ setup(
             "controller = drill_sim_ros.nodes.controller:main",
             "recorder = drill_sim_ros.nodes.recorder:main",
             "replay = drill_sim_ros.nodes.replay:main",
+            "foxglove = drill_sim_ros.nodes.foxglove:main",
         ],
     },
 )

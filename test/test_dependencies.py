@@ -19,7 +19,7 @@ from packaging.requirements import Requirement
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "drill_sim_ros"
 #: import name -> distribution name, where the two differ
-DIST_OF = {"yaml": "pyyaml"}
+DIST_OF = {"yaml": "pyyaml", "foxglove": "foxglove-sdk"}
 #: ROS packages come from package.xml (a ROS install) or the `ros` extra (pip)
 ROS_EXTRA = "ros"
 
