@@ -1,0 +1,101 @@
+"""The ``foxglove`` executable as a process: it serves, warns off loopback, exits 0 on
+SIGINT/SIGTERM without a traceback, 2 on bad parameters and 1 on a port in use, with one line.
+
+It runs the installed console script when this environment has one (a fresh ``make venv``),
+else the same ``main`` as ``python -m drill_sim_ros.nodes.foxglove``.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from fox_client import FoxgloveClient
+
+INSTALLED = Path(sys.executable).parent / "foxglove"
+COMMAND = [str(INSTALLED)] if INSTALLED.exists() else [sys.executable, "-m",
+                                                       "drill_sim_ros.nodes.foxglove"]
+TIMEOUT = 60.0
+
+
+class BridgeProcess:
+    """A running bridge; its combined output goes to a file that ``wait_for`` reads."""
+
+    def __init__(self, tmp_path: Path, *params: str) -> None:
+        self.log = tmp_path / f"foxglove-{time.monotonic_ns()}.log"
+        self._file = self.log.open("w")
+        args = [*COMMAND, "--ros-args"] + [a for p in params for a in ("-p", p)]
+        self.proc = subprocess.Popen(args, stdout=self._file, stderr=subprocess.STDOUT)
+
+    def text(self) -> str:
+        return self.log.read_text()
+
+    def wait_for(self, pattern: str) -> re.Match | None:
+        deadline = time.monotonic() + TIMEOUT
+        while time.monotonic() < deadline:
+            found = re.search(pattern, self.text())
+            if found or self.proc.poll() is not None:
+                return found
+            time.sleep(0.05)
+        return None
+
+    def finish(self, sig=signal.SIGINT) -> int:
+        if sig is not None and self.proc.poll() is None:
+            self.proc.send_signal(sig)
+        try:
+            return self.proc.wait(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            return self.proc.wait()
+        finally:
+            self._file.close()
+
+    def close(self) -> None:
+        self.finish(signal.SIGKILL)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_serves_and_stops_cleanly(node_factory, tmp_path, sig):
+    bridge = node_factory(BridgeProcess, tmp_path, "port:=0")
+    found = bridge.wait_for(r"serving (ws://127\.0\.0\.1:(\d+))")
+    assert found, bridge.text()
+    client = FoxgloveClient(found[1])
+    client.poll(timeout=10.0)
+    assert client.server_info["name"] == "drill_sim_ros"
+    client.close()
+    assert bridge.finish(sig) == 0, bridge.text()
+    assert "Traceback" not in bridge.text()
+    assert "no authentication" not in bridge.text()
+
+
+def test_other_host_warns_about_authentication(node_factory, tmp_path):
+    bridge = node_factory(BridgeProcess, tmp_path, "port:=0", "host:=0.0.0.0")
+    assert bridge.wait_for(r"serving ws://0\.0\.0\.0:\d+"), bridge.text()
+    assert "listening on 0.0.0.0: the WebSocket server has no authentication" in bridge.text()
+    assert bridge.finish() == 0
+
+
+def test_bad_parameter_exits_2_with_one_line(node_factory, tmp_path):
+    bridge = node_factory(BridgeProcess, tmp_path, "max_rate_hz:=-5.0")
+    assert bridge.finish(sig=None) == 2
+    lines = bridge.text().strip().splitlines()
+    assert lines == ["foxglove: error: parameter max_rate_hz: want a number > 0 and <= 1000 Hz,"
+                     " got -5.0"], lines
+
+
+def test_port_in_use_exits_1_with_one_line(node_factory, tmp_path):
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        bridge = node_factory(BridgeProcess, tmp_path, f"port:={busy.getsockname()[1]}")
+        assert bridge.finish(sig=None) == 1
+    errors = [ln for ln in bridge.text().splitlines() if "error" in ln]
+    assert len(errors) == 1 and errors[0].startswith("foxglove: error: ") \
+        and "Address already in use" in errors[0], bridge.text()
+    assert "Traceback" not in bridge.text()
