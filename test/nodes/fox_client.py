@@ -22,10 +22,12 @@ CLIENT_MESSAGE_DATA = 0x01  # client -> server: u32 client channel id, payload
 class FoxgloveClient:
     """One connection; ``channels`` by topic, ``messages`` by subscription id."""
 
-    def __init__(self, url: str, timeout: float = 10.0) -> None:
+    def __init__(self, url: str, timeout: float = 10.0, keepalive: bool = True) -> None:
+        """``keepalive=False``: no pings, so a client that stops reading stays connected."""
         self._stack = ExitStack()
-        self.ws = self._stack.enter_context(
-            connect(url, subprotocols=[SUBPROTOCOL], open_timeout=timeout))
+        self.ws = self._stack.enter_context(connect(
+            url, subprotocols=[SUBPROTOCOL], open_timeout=timeout,
+            ping_interval=20.0 if keepalive else None))
         self.server_info: dict | None = None
         self.channels: dict[str, dict] = {}
         self.statuses: list[dict] = []
