@@ -391,21 +391,14 @@ class FoxgloveBridgeNode(Node):
             self.publishers_by_topic[target.topic].publish(msg)
             self.accepted_client_messages += 1
 
-    def on_subscribe(self, client: Any, channel: Any) -> None:
-        """Nothing to do: sampling follows the channels' subscriptions."""
-
-    def on_unsubscribe(self, client: Any, channel: Any) -> None:
-        """Nothing to do: sampling follows the channels' subscriptions."""
-
     # ------------------------------------------------------------------ shutdown
-    def stats(self) -> dict[str, Any]:
-        """Counters: forwarded messages per topic, client messages, full-queue reports."""
-        return {
-            "forwarded": {name: e.forwarded for name, e in self.bridged.items()},
-            "accepted_client_messages": self.accepted_client_messages,
-            "refused_client_messages": self.refused_client_messages,
-            "outbox_full_reports": self.outbox_full_reports,
-        }
+    def summary(self) -> str:
+        """One line: messages forwarded, client messages accepted and refused, drops."""
+        forwarded = sum(e.forwarded for e in self.bridged.values())
+        return (f"forwarded {forwarded} messages on {len(self.bridged)} topics; client "
+                f"messages: {self.accepted_client_messages} published, "
+                f"{self.refused_client_messages} refused; {self.outbox_full_reports} "
+                "full send-queue reports")
 
     def _teardown(self) -> None:
         handler, self._log_handler = self._log_handler, None
@@ -414,6 +407,10 @@ class FoxgloveBridgeNode(Node):
         server, self.server = self.server, None
         if server is not None:
             server.stop()
+            if self.context.ok():
+                self.get_logger().info(self.summary())
+            else:  # after SIGINT/SIGTERM: /rosout is gone, the console is not
+                print(f"[foxglove] {self.summary()}", file=sys.stderr)
         for name in list(getattr(self, "bridged", {})):
             self._remove(name)
         sampler, self._sampler = self._sampler, None
