@@ -2,11 +2,12 @@
 
 Starts three processes, the ``rig`` (paper case, faster than real time, publishing /clock),
 the ``controller`` (on sim time, ``mode: constant`` at 50 rad/s) and the ``recorder`` (a
-rosbag2 bag of the rig's topics and ``cmd_speed``). After ``--constant`` seconds of sim time
-it switches the controller to ``ztorque`` through the controller's parameter service (what
-``ros2 param set /controller mode ztorque`` does), runs ``--ztorque`` seconds more, stops
-everything (SIGINT, wait, then SIGTERM and SIGKILL), reads the bag back and writes into
-``--out``:
+rosbag2 bag of the rig's topics and ``cmd_speed``), and the ``foxglove`` bridge on
+ws://127.0.0.1:8765 to watch it live with the shipped layout (``--no-foxglove``: not).
+After ``--constant`` seconds of sim time it switches the controller to ``ztorque`` through
+the controller's parameter service (what ``ros2 param set /controller mode ztorque`` does),
+runs ``--ztorque`` seconds more, stops everything (SIGINT, wait, then SIGTERM and SIGKILL),
+reads the bag back and writes into ``--out``:
 
 - ``bag/``: the recorded rosbag2 (MCAP) bag;
 - ``stick_slip_demo.png``: speeds, torques and the phase plane, the switch marked;
@@ -49,15 +50,26 @@ RECORDED = ("/bit_speed", "/top_drive_speed", "/string_torque", "/friction_torqu
 FIGURE = "stick_slip_demo.png"
 RIG, CONTROLLER, RECORDER = ("drill_sim_ros.nodes.rig", "drill_sim_ros.nodes.controller",
                              "drill_sim_ros.nodes.recorder")  # the three processes' modules
+FOXGLOVE = "drill_sim_ros.nodes.foxglove"  # the optional fourth
+FOXGLOVE_URL = "ws://127.0.0.1:8765"  # the bridge's defaults
+
+
+def _data_path(*parts: str) -> Path:
+    """A data file from the source tree, else from the installed share directory."""
+    here = Path(__file__).resolve().parents[1].joinpath(*parts)
+    if here.exists():
+        return here
+    return Path(sys.prefix, "share", "drill_sim_ros", *parts)
 
 
 def _config_path() -> Path:
-    """config/paper_table1.yaml from the source tree or the installed share directory."""
-    here = Path(__file__).resolve().parents[1] / "config" / "paper_table1.yaml"
-    if here.exists():
-        return here
-    share = Path(sys.prefix) / "share" / "drill_sim_ros" / "config" / "paper_table1.yaml"
-    return share
+    """config/paper_table1.yaml."""
+    return _data_path("config", "paper_table1.yaml")
+
+
+def layout_path() -> Path:
+    """The shipped Foxglove layout, foxglove/drill_sim_ros.json."""
+    return _data_path("foxglove", "drill_sim_ros.json")
 
 
 # ----------------------------------------------------------------------------- processes
@@ -119,8 +131,10 @@ def _wait(condition, timeout: float, spin, procs: Processes, what: str) -> None:
         procs.check()
 
 
-def run_live(out: Path, constant_s: float, ztorque_s: float, rtf: float) -> dict[str, Any]:
-    """Rig, controller and recorder as three processes; returns run information."""
+def run_live(out: Path, constant_s: float, ztorque_s: float, rtf: float,
+             foxglove: bool = True) -> dict[str, Any]:
+    """Rig, controller and recorder as three processes (and the Foxglove bridge as a fourth
+    when ``foxglove``); returns run information."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
@@ -155,11 +169,17 @@ def run_live(out: Path, constant_s: float, ztorque_s: float, rtf: float) -> dict
             "-p", f"output:={bag}", "-p", f"topics:=[{', '.join(RECORDED)}]"])
         procs.start("controller", CONTROLLER, [
             "-p", "use_sim_time:=true", "-p", "mode:=constant", "-p", "setpoint:=50.0"])
+        if foxglove:
+            procs.start("foxglove", FOXGLOVE, [])
         client = AsyncParameterClient(node, "controller")
         _wait(lambda: client.services_are_ready()
               and node.count_subscribers("top_drive_speed") >= 1
-              and "recorder" in node.get_node_names(), 60.0, spin, procs,
-              "the controller and the recorder")
+              and "recorder" in node.get_node_names()
+              and (not foxglove or "foxglove" in node.get_node_names()), 60.0, spin, procs,
+              "the controller, the recorder" + (" and the Foxglove bridge" if foxglove else ""))
+        if foxglove:
+            print(f"demo: Foxglove: open a connection to {FOXGLOVE_URL} and import the layout "
+                  f"{layout_path()}", flush=True)
         procs.start("rig", RIG, [
             "-r", "__node:=rig", "--params-file", str(_config_path()),
             "-p", f"real_time_factor:={rtf}"])
@@ -200,7 +220,7 @@ def run_live(out: Path, constant_s: float, ztorque_s: float, rtf: float) -> dict
         _wait(lambda: sim["t"] >= end, 60.0 + 3 * ztorque_s / rtf, spin, procs,
               "the end of the run")
     finally:
-        procs.stop_all(["rig", "controller", "recorder"])
+        procs.stop_all(["rig", "controller", "recorder", "foxglove"])
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
@@ -402,6 +422,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="rig speed relative to wall time (default 4)")
     parser.add_argument("--offline", action="store_true",
                         help="no ROS: run the laws and the physics model in this process")
+    parser.add_argument("--no-foxglove", dest="foxglove", action="store_false",
+                        help=f"do not start the Foxglove bridge ({FOXGLOVE_URL})")
     args = parser.parse_args(argv)
     if min(args.constant, args.ztorque) < WINDOW_S or args.real_time_factor <= 0:
         parser.error(f"need --constant and --ztorque >= {WINDOW_S:g} s (the metrics window) "
@@ -415,7 +437,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     why = "--offline" if args.offline else _live_ready()
     try:
         if why is None:
-            info = run_live(out, args.constant, args.ztorque, args.real_time_factor)
+            info = run_live(out, args.constant, args.ztorque, args.real_time_factor,
+                            foxglove=args.foxglove)
             info["mode"] = "live: rig, controller and recorder processes over ROS 2 topics"
             rows, cmd = rows_from_bag(Path(info["bag"]))
         else:

@@ -54,9 +54,15 @@ def test_bad_arguments_exit_2(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.skipif(demo._live_ready() is not None, reason=f"live demo: {demo._live_ready()}")
-def test_live_demo_three_processes(tmp_path):
+def test_live_demo_three_processes_and_the_bridge(tmp_path, capsys):
     out = tmp_path / "live"
     assert demo.main(["--out", str(out), "--constant", "40", "--ztorque", "60",
                       "--real-time-factor", "6"]) == 0
     summary = _check_outputs(out, live=True)
     assert all(code == 0 for code in summary["run"]["exit_codes"].values())
+    assert set(summary["run"]["exit_codes"]) == {"rig", "controller", "recorder", "foxglove"}
+    text = capsys.readouterr().out
+    assert f"open a connection to ws://127.0.0.1:8765 and import the layout " \
+           f"{demo.layout_path()}" in text
+    assert demo.layout_path().is_file()
+    assert "bridging /bit_speed" in (out / "logs" / "foxglove.log").read_text()

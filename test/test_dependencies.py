@@ -120,7 +120,7 @@ def bare_venv(tmp_path_factory):
     for dist in _closure(wanted + build_tools):
         _link_distribution(dist, site, prefix)
     source = prefix.parent / "source"  # a copy, so that the build leaves no trace in ROOT
-    for name in ("resource", "config", "launch", "drill_sim_ros"):
+    for name in ("resource", "config", "launch", "foxglove", "drill_sim_ros"):
         shutil.copytree(ROOT / name, source / name,
                         ignore=shutil.ignore_patterns("__pycache__"))
     for name in ("setup.py", "setup.cfg", "package.xml"):
@@ -145,12 +145,14 @@ def test_declared_requirements_run_drill_sim(bare_venv, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("exe, ready", [("rig", "rig: lockstep"), ("recorder", "recording")])
+@pytest.mark.parametrize("exe, ready", [("rig", "rig: lockstep"), ("recorder", "recording"),
+                                        ("foxglove", "serving ws://")])
 def test_declared_requirements_run_the_nodes(bare_venv, tmp_path, exe, ready):
     pytest.importorskip("rclpy")
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "AMENT_PREFIX_PATH")}
     args = {"rig": ["--ros-args", "-p", "lockstep:=true"],
-            "recorder": ["--ros-args", "-p", f"output:={tmp_path / 'rec'}"]}[exe]
+            "recorder": ["--ros-args", "-p", f"output:={tmp_path / 'rec'}"],
+            "foxglove": ["--ros-args", "-p", "port:=0"]}[exe]
     log = tmp_path / "log.txt"
     with log.open("w") as out:
         proc = subprocess.Popen([str(bare_venv / "bin" / exe), *args], cwd=tmp_path, env=env,
