@@ -187,10 +187,16 @@ class FoxgloveBridgeNode(Node):
                                                   clock=steady)
         self._sample_timer = self.create_timer(1.0 / rate, self._sample, clock=steady)
         what = "all topics" if self.wanted is None else ", ".join(sorted(self.wanted))
-        self.get_logger().info(
+        self._ready_text = (
             f"serving {self.url} (subprotocol foxglove.sdk.v1): {what} at <= {rate:g} Hz; "
             f"clients may publish {', '.join(sorted(self.publish_topics)) or 'nothing'}")
+        self._ready_timer = self.create_timer(0.0, self._ready, clock=steady)
         self._discover()
+
+    def _ready(self) -> None:
+        """Say where the server is once the node spins (a signal after it stops it cleanly)."""
+        self.destroy_timer(self._ready_timer)
+        self.get_logger().info(self._ready_text)
 
     def _attach_sdk_log(self) -> None:
         sdk = logging.getLogger(SDK_LOGGER)
