@@ -75,7 +75,8 @@ class FoxgloveParameterError(NodeParameterError):
 class _Bridged:
     """One bridged topic: its type, raw subscription, Foxglove channel and counters."""
 
-    __slots__ = ("channel", "forwarded", "msg_type", "request", "subscription", "type_name")
+    __slots__ = ("channel", "forwarded", "msg_type", "publishers", "request", "subscription",
+                 "type_name")
 
     def __init__(self, type_name: str, msg_type: type, channel: foxglove.Channel) -> None:
         self.type_name = type_name
@@ -83,6 +84,7 @@ class _Bridged:
         self.channel = channel
         self.request: dict[str, Any] | None = None
         self.subscription = None
+        self.publishers = 0  # publisher count the subscription's QoS was chosen for
         self.forwarded = 0  # messages sent to the server (which fans them out to clients)
 
 
@@ -269,10 +271,13 @@ class FoxgloveBridgeNode(Node):
             self._update(name, types[0])
 
     def _update(self, name: str, type_name: str) -> None:
+        entry = self.bridged.get(name)
+        count = self.count_publishers(name)
+        if entry is not None and entry.type_name == type_name and entry.publishers == count:
+            return  # nothing changed since the last look
         infos = [i for i in self.get_publishers_info_by_topic(name) if i.topic_type == type_name]
         if not infos:
             return
-        entry = self.bridged.get(name)
         if entry is not None and entry.type_name != type_name:
             self._remove(name)
             entry = None
@@ -280,6 +285,7 @@ class FoxgloveBridgeNode(Node):
             entry = self._add(name, type_name)
             if entry is None:
                 return
+        entry.publishers = count
         request = bag_qos.adapt_request_to_offers([profile_from_qos(i.qos_profile)
                                                    for i in infos])
         if entry.request is not None and all(
@@ -313,7 +319,7 @@ class FoxgloveBridgeNode(Node):
                 self._sampler.destroy_subscription(entry.subscription)
         entry.channel.close()
         if self.context.ok():
-            self.get_logger().info(f"{name} has no publishers: channel closed")
+            self.get_logger().info(f"closed the channel of {name}")
 
     def _sample(self) -> None:
         """Forward the newest message of every topic some client is subscribed to."""

@@ -130,6 +130,20 @@ def test_rate_limit_keeps_the_newest_message(node_factory):
     assert got == sorted(got) and all(v % 50 == 0 for v in got[1:]), got
 
 
+def test_channels_follow_the_publishers(node_factory):
+    bridge = node_factory(Bridge, Parameter("topics", value=["*"]), rig=False)
+    client = bridge.client()
+    bridge.node.create_publisher(Float64, "/_hidden", QoSProfile(depth=10))
+    assert bridge.spin_until(lambda: bridge.bridge.count_publishers("/_hidden") == 1)
+    pub = bridge.node.create_publisher(Float64, "/appearing", QoSProfile(depth=10))
+    assert bridge.until(client, lambda: "/appearing" in client.channels)
+    assert "/_hidden" not in client.channels  # hidden topics only when listed
+    bridge.node.destroy_publisher(pub)
+    assert bridge.until(client, lambda: "/appearing" not in client.channels)
+    pub = bridge.node.create_publisher(Float64, "/appearing", QoSProfile(depth=10))
+    assert bridge.until(client, lambda: "/appearing" in client.channels)
+
+
 def raw_handshake(port):
     """A TCP connection that has done the WebSocket upgrade, to send broken frames on."""
     sock = socket.create_connection(("127.0.0.1", port), timeout=10)
