@@ -42,3 +42,8 @@ def recorder() -> int:
 def replay() -> int:
     """``replay``: play a bag back."""
     return _run("replay")
+
+
+def foxglove() -> int:
+    """``foxglove``: the live Foxglove bridge."""
+    return _run("foxglove")
