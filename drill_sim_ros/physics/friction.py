@@ -10,7 +10,7 @@ from numba import njit
 from .errors import ConfigError
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
                        sigma: float) -> float:
     """|m_f| of eq. (5) at bit speed ``speed`` >= 0 (rad/s): M0 + (Ma - M0) e^{-(w/ws)^sigma}.
@@ -20,7 +20,10 @@ def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
     >>> round(stribeck_magnitude(50.0, 57950.0, 37000.0, 1.0, 1.0), 6)  # ~M0 when fast
     37000.0
     """
-    return coulomb + (static - coulomb) * math.exp(-((speed / ws) ** sigma))
+    ratio = speed / ws
+    if sigma != 1.0:  # pow(r, 1.0) is r exactly; skipping it is only faster
+        ratio = ratio ** sigma
+    return coulomb + (static - coulomb) * math.exp(-ratio)
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,10 @@ substep is found by Illinois regula falsi on the RK4 step length, the mode is sw
 and the rest of the substep is integrated in the new mode. Everything is deterministic: the
 same inputs give bit-identical outputs, whether the steps are taken one at a time or in
 blocks.
+
+The kernel is compiled without numba's reference-counting runtime (``_nrt=False``): it
+allocates nothing, and without the runtime the array arguments of the inner calls are not
+reference-counted on every call (that was most of the cost of a step).
 """
 
 from __future__ import annotations
@@ -43,7 +47,14 @@ MAX_EVENTS_PER_SUBSTEP = 8
 THETA_TOLERANCE = 1e-13
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
+def _copy(src, dst):
+    """dst[:] = src, element by element (a slice copy would need numba's runtime)."""
+    for j in range(src.shape[0]):
+        dst[j] = src[j]
+
+
+@njit(cache=True, _nrt=False)
 def _motor_torque(x, n, drive, ctl):
     """Motor torque M (N·m) for the PI and torque drives (ideal speed: unused)."""
     if drive == TORQUE:
@@ -54,7 +65,7 @@ def _motor_torque(x, n, drive, ctl):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _rhs(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx):
     """dx/dt in mode ``mode``: eq. (6) generalised to N springs."""
     n = inertia.shape[0]
@@ -86,7 +97,7 @@ def _rhs(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx):
             dx[2 * n] = e
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, out):
     """One classical RK4 step of length ``h`` from ``x`` into ``out`` (work: 5 rows)."""
     m = x.shape[0]
@@ -105,14 +116,14 @@ def _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, 
         out[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def bit_load(x, stiffness, damping, n):
     """Torque the string applies to the bit with the bit held still (N·m), eq. (4)'s M_e."""
     b = n - 1
     return stiffness[b - 1] * (x[b - 1] - x[b]) + damping[b - 1] * x[n + b - 1]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _event(x, mode, stiffness, damping, n, static):
     """Event function: > 0 inside the mode, crosses zero at its end."""
     if mode != 0:
@@ -120,13 +131,13 @@ def _event(x, mode, stiffness, damping, n, static):
     return static - abs(bit_load(x, stiffness, damping, n))
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _ended(ev, mode):
     """Whether event value ``ev`` means the mode has ended (the stick limit is |M_e| > Ma)."""
     return ev <= 0.0 if mode != 0 else ev < 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _next_mode(x, mode, stiffness, damping, n, static):
     """Mode after an event at state ``x`` (clamps the bit speed to 0.0 when it stops)."""
     if mode != 0:
@@ -137,7 +148,7 @@ def _next_mode(x, mode, stiffness, damping, n, static):
     return 1 if load > 0.0 else -1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work,
             trial, probe):
     """Event time as a fraction theta of ``h``; ``trial`` gets the state just past it."""
@@ -153,7 +164,7 @@ def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, 
         f = _event(probe, mode, stiffness, damping, n, fr[F_STATIC])
         if _ended(f, mode):
             hi, fhi = theta, f
-            trial[:] = probe
+            _copy(probe, trial)
             if side == -1:
                 flo *= 0.5
             side = -1
@@ -167,7 +178,7 @@ def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, 
     return hi
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def write_outputs(x, mode, time, inertia, stiffness, damping, ground, fr, drive, ctl, dt, row):
     """Fill one output row (OUTPUT_FIELDS) from the state at ``time``; eq. (8)."""
     n = inertia.shape[0]
@@ -197,7 +208,7 @@ def write_outputs(x, mode, time, inertia, stiffness, damping, ground, fr, drive,
     row[_STUCK] = 1.0 if mode == 0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, nsub, nsteps,
             every, step0, out, work):
     """Integrate ``nsteps`` steps of ``dt`` from step number ``step0``; return the new mode.
@@ -225,7 +236,7 @@ def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, ns
                      work, trial)
                 f1 = _event(trial, mode, stiffness, damping, n, static)
                 if events >= MAX_EVENTS_PER_SUBSTEP or not _ended(f1, mode):
-                    x[:] = trial
+                    _copy(trial, x)
                     break
                 events += 1
                 f0 = _event(x, mode, stiffness, damping, n, static)
@@ -235,7 +246,7 @@ def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, ns
                     continue
                 theta = _locate(x, remaining, f0, f1, mode, inertia, stiffness, damping,
                                 ground, fr, drive, ctl, work, trial, probe)
-                x[:] = trial
+                _copy(trial, x)
                 mode = _next_mode(x, mode, stiffness, damping, n, static)
                 remaining *= 1.0 - theta
         step = step0 + s + 1
