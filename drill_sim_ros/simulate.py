@@ -19,6 +19,7 @@ from . import topics
 from .bag import cdr
 from .bag.qos import publisher_profile
 from .physics import COLUMN, RigConfig, RigModel
+from .physics.batch import window_samples
 from .physics.errors import ConfigError
 from .physics.metrics import summarize
 
@@ -147,8 +148,7 @@ def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,
     every = record_stride(config, record_rate)
     model = RigModel(config)
     total = round(duration * config.rate_hz)
-    window = min(window, duration / 2.0)
-    tail = _Tail(size=max(2, round(window * record_rate) + 1))
+    tail = _Tail(size=window_samples(duration, window, record_rate))
     decimated = _Decimated(cap=plot_points)
     first = np.array([model.outputs()])
     chunk = every * max(1, round(config.rate_hz / every))  # ~1 s of sim time

@@ -21,14 +21,16 @@ __all__ = ["closed_loop"]
 
 def closed_loop(duration: float, settings: Mapping[str, Any] | None = None,
                 config: RigConfig | None = None, every: int = 10,
-                schedule: Sequence[tuple[float, Mapping[str, Any]]] = ()) -> np.ndarray:
+                schedule: Sequence[tuple[float, Mapping[str, Any]]] = (),
+                model: RigModel | None = None) -> np.ndarray:
     """Run ``duration`` s of rig and controller; return the rig's rows (OUTPUT_FIELDS) at
     each control update, plus a last column with the speed command in force after it.
 
     ``settings`` are controller parameters; ``schedule`` lists (time s, parameter changes)
     applied at the first update at or after each time (e.g. a switch to ``ztorque``).
+    ``model``, if given, is a rig already at its start state (``config`` is then unused).
     """
-    model = RigModel(config or RigConfig.from_params())
+    model = model or RigModel(config or RigConfig.from_params())
     ctl = Controller(Settings.from_values(settings))
     pending = sorted(schedule, key=lambda item: item[0])
     dt = model.dt * every

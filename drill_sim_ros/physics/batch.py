@@ -1,0 +1,108 @@
+"""Batch path: one case's stick-slip metrics with no per-step output rows.
+
+A case runs from rest or from steady rotation for ``duration`` s and keeps only the rows of
+the metrics window (the last ``window`` s, at most half the run) at ``record_rate`` Hz, the
+rows ``drill-sim simulate`` bases its summary on. Before the window the integrator writes
+no rows at all: ``RigModel.run`` with a stride longer than the run, one compiled call. The
+metrics are therefore bit-identical to a full run's.
+
+>>> m = case_metrics(RigConfig.from_params(), duration=20.0, window=5.0)
+>>> round(m["stick_slip_index"], 3), round(m["stick_fraction"], 3)
+(0.947, 0.092)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from .config import RigConfig
+from .friction import stribeck_magnitude
+from .integrator import COLUMN
+from .metrics import summarize
+from .model import RigModel
+
+__all__ = ["INITIAL_CONDITIONS", "RECORD_RATE", "case_metrics", "start", "steady_state",
+           "window_metrics", "window_rows", "window_samples"]
+
+#: Row rate of the metrics window, Hz (``drill-sim simulate``'s default record rate).
+RECORD_RATE = 100.0
+INITIAL_CONDITIONS = ("rest", "steady")
+
+
+def window_samples(duration: float, window: float, record_rate: float) -> int:
+    """Rows in the metrics window: the last ``window`` s, at most half the run."""
+    window = min(window, duration / 2.0)
+    return max(2, round(window * record_rate) + 1)
+
+
+def steady_state(config: RigConfig, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """(angles, speeds) of steady rotation at ``speed`` rad/s: every inertia at that speed,
+    each spring wound up by the torque that the friction and the ground dampers below it
+    take (bit angle 0)."""
+    chain = config.chain
+    static, coulomb = config.friction.torques()
+    fp = config.friction
+    friction = math.copysign(stribeck_magnitude(abs(speed), static, coulomb,
+                                                fp.stribeck_speed, fp.stribeck_exponent),
+                             speed) if speed != 0.0 else 0.0
+    n = len(chain.inertia)
+    angles = np.zeros(n)
+    torque = friction
+    for i in range(n - 1, 0, -1):
+        torque += chain.ground_damping[i] * speed
+        angles[i - 1] = angles[i] + torque / chain.stiffness[i - 1]
+    return angles, np.full(n, float(speed))
+
+
+def start(config: RigConfig, initial: str = "rest") -> RigModel:
+    """A model at t = 0: at rest, or in steady rotation at the speed setpoint."""
+    if initial not in INITIAL_CONDITIONS:
+        raise ValueError(f"initial must be one of {', '.join(INITIAL_CONDITIONS)}")
+    model = RigModel(config)
+    if initial == "steady":
+        angles, speeds = steady_state(config, config.values["drive.speed_setpoint"])
+        model.reset(angles=angles, speeds=speeds)
+    return model
+
+
+def window_rows(model: RigModel, duration: float, window: float,
+                record_rate: float = RECORD_RATE) -> np.ndarray:
+    """Run ``model`` (at t = 0) for ``duration`` s; the rows (OUTPUT_FIELDS) of the metrics
+    window, the same rows a run recording every 1/``record_rate`` s ends with."""
+    every = round(model.config.rate_hz / record_rate)
+    total = round(duration * model.config.rate_hz)
+    size = window_samples(duration, window, record_rate)
+    first = total // every - size + 1  # index of the window's first row on the record grid
+    if first <= 0:  # the window reaches back to the row at t = 0
+        rows = np.vstack([np.array([model.outputs()]), model.run(total, every=every)])
+        return rows[-size:]
+    quiet = first * every - 1
+    model.run(quiet, every=total + 1)  # no step number is a multiple: no rows
+    return model.run(total - quiet, every=every)
+
+
+def window_metrics(rows: np.ndarray) -> dict[str, float]:
+    """``metrics.summarize`` of the window plus the mean and peak surface torque, N·m."""
+    col = COLUMN
+    torque = rows[:, col["string_torque"]]
+    return {**summarize(rows[:, col["time"]], rows[:, col["bit_speed"]],
+                        rows[:, col["top_drive_speed"]], rows[:, col["stuck"]]),
+            "mean_surface_torque_nm": float(np.mean(torque)),
+            "max_surface_torque_nm": float(np.max(torque))}
+
+
+def case_metrics(config: RigConfig, duration: float, window: float, initial: str = "rest",
+                 record_rate: float = RECORD_RATE,
+                 loop: Callable[[RigModel, float], np.ndarray] | None = None) -> dict:
+    """Metrics of one case. ``loop(model, duration)``, if given, runs a controller against
+    the model and returns its rows (e.g. ``control.loop.closed_loop``)."""
+    model = start(config, initial)
+    if loop is None:
+        rows = window_rows(model, duration, window, record_rate)
+    else:
+        rows = loop(model, duration)[:, : len(COLUMN)]
+        rows = rows[-window_samples(duration, window, record_rate):]
+    return window_metrics(rows)
