@@ -5,6 +5,7 @@
     drill-sim params CONFIG.yaml
     drill-sim bag info BAGDIR
     drill-sim bag reindex BAGDIR
+    drill-sim sweep SWEEP.yaml --out DIR [--workers N] [--scheduler ADDRESS|local]
 
 Errors in the input are one line on stderr and exit code 2; nothing is written.
 """
@@ -168,6 +169,29 @@ def cmd_bag(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """Run (or continue) a sweep of cases into a results directory."""
+    from .sweep.run import run_sweep, summary_line
+    from .sweep.spec import SweepError
+
+    try:
+        outcome = run_sweep(args.sweep, args.out, workers=args.workers,
+                            scheduler=args.scheduler, chunk=args.chunk_size, progress=True)
+    except SweepError as exc:
+        raise UserError(str(exc)) from None
+    except KeyboardInterrupt:
+        print(f"drill-sim: interrupted; finished cases are in {args.out!r}, the same command "
+              f"continues", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if outcome.lost is not None:
+        print(f"drill-sim: error: {outcome.lost}; {outcome.meta['cases_done']} of "
+              f"{outcome.meta['cases']} cases are in {args.out!r}, the same command "
+              f"continues", file=sys.stderr)
+        return 1
+    print(summary_line(outcome, args.out))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command-line grammar."""
     parser = argparse.ArgumentParser(prog="drill-sim", description=__doc__.split("\n")[0])
@@ -197,6 +221,15 @@ def build_parser() -> argparse.ArgumentParser:
     reindex = bag_sub.add_parser("reindex", help="rebuild metadata.yaml from the MCAP files")
     reindex.add_argument("bag")
     bag.set_defaults(func=cmd_bag)
+    swp = sub.add_parser("sweep", help="run a grid of cases (a stability map) into DIR")
+    swp.add_argument("sweep", help="sweep file (base, duration, axes, ...)")
+    swp.add_argument("--out", required=True, help="results directory (re-run to continue)")
+    swp.add_argument("--workers", type=int, help="local processes (default: all cores)")
+    swp.add_argument("--scheduler", help="'local' (a Dask LocalCluster on 127.0.0.1) or a "
+                                         "Dask scheduler address tcp://HOST:PORT")
+    swp.add_argument("--chunk-size", type=int, help="cases per task (default: about 8 "
+                                                    "tasks per worker, at most 64)")
+    swp.set_defaults(func=cmd_sweep)
     return parser
 
 

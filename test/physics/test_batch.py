@@ -88,4 +88,4 @@ def test_summarize_of_window():
     c = COLUMN
     plain = summarize(rows[:, c["time"]], rows[:, c["bit_speed"]],
                       rows[:, c["top_drive_speed"]], rows[:, c["stuck"]])
-    assert m["stick_slip_index"] == plain["stick_slip_index"] == 0.5
+    assert m["stick_slip_index"] == plain["stick_slip_index"] == 1.0

@@ -1,0 +1,80 @@
+"""Where chunks of cases run: a local process pool, or a Dask distributed cluster
+(``LocalCluster`` on loopback, or an existing ``dask scheduler`` by address). Each engine
+yields the rows of each chunk as it finishes, in any order.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import logging
+import multiprocessing
+from collections.abc import Iterator
+from typing import Any
+
+from .cases import run_chunk
+from .spec import Sweep, SweepError
+
+__all__ = ["EngineLost", "dask_engine", "local_pool"]
+
+Rows = list[dict[str, Any]]
+
+
+class EngineLost(RuntimeError):
+    """The workers went away (a lost cluster); what finished is saved."""
+
+
+def local_pool(sweep: Sweep, chunks: list[list[dict]], workers: int) -> Iterator[Rows]:
+    """``workers`` processes on this machine (spawned: no state shared with this one)."""
+    ctx = multiprocessing.get_context("spawn")
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    try:
+        futures = [pool.submit(run_chunk, sweep, chunk) for chunk in chunks]
+        for future in cf.as_completed(futures):
+            try:
+                yield future.result()
+            except cf.process.BrokenProcessPool as exc:
+                raise EngineLost(f"a worker process died ({exc})") from None
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise SweepError("--scheduler needs Dask: pip install 'drill_sim_ros[cluster]'") \
+            from None
+    return distributed
+
+
+def dask_client(scheduler: str, workers: int):
+    """A Dask client: ``local`` starts a LocalCluster of ``workers`` single-threaded
+    processes on 127.0.0.1; anything else is a scheduler address (tcp://HOST:PORT)."""
+    distributed = _distributed()
+    if scheduler == "local":
+        cluster = distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=None, silence_logs=logging.ERROR)
+        return distributed.Client(cluster), cluster
+    try:
+        return distributed.Client(scheduler, timeout=10), None
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SweepError(f"--scheduler: cannot reach a Dask scheduler at {scheduler!r} "
+                         f"({' '.join(str(exc).split())})") from None
+
+
+def dask_engine(sweep: Sweep, chunks: list[list[dict]], client: Any) -> Iterator[Rows]:
+    """Chunks as Dask tasks; a task on a worker that dies is re-run on another."""
+    distributed = _distributed()
+    futures = [client.submit(run_chunk, sweep, chunk, pure=False) for chunk in chunks]
+    try:
+        for future in distributed.as_completed(futures):
+            try:
+                yield future.result()
+            except distributed.KilledWorker as exc:
+                raise EngineLost(f"workers kept dying ({exc})") from None
+            except (OSError, TimeoutError, distributed.CancelledError) as exc:
+                raise EngineLost(f"the Dask cluster was lost ({type(exc).__name__})") \
+                    from None
+    finally:
+        client.cancel(futures)

@@ -1,0 +1,126 @@
+"""``drill-sim sweep SWEEP.yaml --out DIR``: check, split into chunks, run, store, draw.
+
+    drill-sim sweep SWEEP.yaml --out DIR [--workers N] [--scheduler ADDRESS|local]
+                    [--chunk-size N]
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .. import __version__
+from .cases import METRICS
+from .engines import EngineLost, dask_client, dask_engine, local_pool
+from .spec import Sweep, SweepError, load_sweep
+from .store import MAP, ResultStore
+
+__all__ = ["MAX_CHUNK", "SweepOutcome", "chunk_size", "run_sweep"]
+
+MAX_CHUNK = 64
+
+
+def chunk_size(pending: int, workers: int) -> int:
+    """About eight chunks per worker (so a lost one costs little), at most MAX_CHUNK."""
+    return max(1, min(MAX_CHUNK, math.ceil(pending / (8 * max(1, workers)))))
+
+
+def columns(sweep: Sweep) -> list[str]:
+    """``results.csv``'s header."""
+    return ["case", *sweep.axes, "initial", *METRICS, "error"]
+
+
+@dataclass
+class SweepOutcome:
+    """What ``run_sweep`` did: ``sweep.json``'s content, the results table, and why the
+    workers were lost (None if they were not)."""
+
+    meta: dict[str, Any]
+    table: dict[str, list[Any]]
+    lost: str | None
+
+
+def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
+              scheduler: str | None = None, chunk: int | None = None,
+              progress: bool = False) -> SweepOutcome:
+    """Run (or continue) a sweep into ``out``; raises SweepError for bad input."""
+    sweep = load_sweep(path)
+    if workers is not None and workers < 1:
+        raise SweepError(f"--workers: must be >= 1, got {workers}")
+    if chunk is not None and chunk < 1:
+        raise SweepError(f"--chunk-size: must be >= 1, got {chunk}")
+    workers = workers or os.cpu_count() or 1
+    store = ResultStore(out, sweep, columns(sweep))
+    pending = [c for c in sweep.cases() if c["case"] not in store.done]
+    engine = "local pool" if scheduler is None else f"dask {scheduler}"
+    meta: dict[str, Any] = {"sweep": sweep.resolved(), "package_version": __version__,
+                            "cases": sweep.size, "engine": engine, "status": "running"}
+    store.write_meta(meta)
+    client = cluster = None
+    if scheduler is not None and pending:
+        client, cluster = dask_client(scheduler, workers)
+        workers = max(1, sum(client.nthreads().values()))
+    size = chunk or chunk_size(len(pending), workers)
+    chunks = [pending[i:i + size] for i in range(0, len(pending), size)]
+    bar = _bar(sweep.size, len(store.done), progress)
+    lost = None
+    start = time.perf_counter()
+    try:
+        results = (local_pool(sweep, chunks, workers) if client is None
+                   else dask_engine(sweep, chunks, client))
+        for rows in results:
+            store.add(rows)
+            if bar is not None:
+                bar.update(len(rows))
+    except EngineLost as exc:
+        lost = str(exc)
+    finally:
+        wall = time.perf_counter() - start
+        if bar is not None:
+            bar.close()
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+        ran = len(store.done) - (sweep.size - len(pending))
+        meta.update({"workers": workers, "chunk_size": size, "wall_time_s": wall,
+                     "cases_run": ran, "cases_per_s": ran / wall if wall > 0 else None,
+                     "cases_done": len(store.done)})
+        complete = len(store.done) == sweep.size
+        meta["status"] = "complete" if complete else "incomplete"
+        store.write_meta(meta)
+    table = store.finish()
+    failed = sum(1 for e in table["error"] if e)
+    meta["failed"] = failed
+    if complete:
+        from .maps import draw_map
+
+        draw_map(sweep, table, store.dir / MAP)
+    store.write_meta(meta)
+    return SweepOutcome(meta, table, lost)
+
+
+def _bar(total: int, done: int, enabled: bool):
+    if not (enabled and sys.stderr.isatty()):
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=done, unit="case", mininterval=0.2, smoothing=0.1)
+
+
+def summary_line(outcome: SweepOutcome, out: str) -> str:
+    """The one line printed at the end."""
+    m, table = outcome.meta, outcome.table
+    ssi = [v for v in table["stick_slip_index"] if not math.isnan(v)]
+    sticking = sum(1 for v in ssi if v >= 0.5)
+    rate = m["cases_per_s"]
+    return (f"{m['cases_done']} of {m['cases']} cases ({m['failed']} failed) -> {out}; "
+            f"this run {m['cases_run']} cases in {m['wall_time_s']:.1f} s "
+            f"({rate:.1f} cases/s, {m['workers']} workers, {m['engine']}); "
+            f"stick-slip (SSI >= 0.5) in {sticking} of {len(ssi)}"
+            if rate is not None else f"{m['cases_done']} of {m['cases']} cases -> {out}")
