@@ -14,12 +14,12 @@ from typing import Any
 from .cases import run_chunk
 from .spec import Sweep, SweepError
 
-__all__ = ["EngineLost", "dask_engine", "local_pool"]
+__all__ = ["EngineLostError", "dask_engine", "local_pool"]
 
 Rows = list[dict[str, Any]]
 
 
-class EngineLost(RuntimeError):
+class EngineLostError(RuntimeError):
     """The workers went away (a lost cluster); what finished is saved."""
 
 
@@ -33,7 +33,7 @@ def local_pool(sweep: Sweep, chunks: list[list[dict]], workers: int) -> Iterator
             try:
                 yield future.result()
             except cf.process.BrokenProcessPool as exc:
-                raise EngineLost(f"a worker process died ({exc})") from None
+                raise EngineLostError(f"a worker process died ({exc})") from None
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
@@ -72,9 +72,9 @@ def dask_engine(sweep: Sweep, chunks: list[list[dict]], client: Any) -> Iterator
             try:
                 yield future.result()
             except distributed.KilledWorker as exc:
-                raise EngineLost(f"workers kept dying ({exc})") from None
+                raise EngineLostError(f"workers kept dying ({exc})") from None
             except (OSError, TimeoutError, distributed.CancelledError) as exc:
-                raise EngineLost(f"the Dask cluster was lost ({type(exc).__name__})") \
+                raise EngineLostError(f"the Dask cluster was lost ({type(exc).__name__})") \
                     from None
     finally:
         client.cancel(futures)

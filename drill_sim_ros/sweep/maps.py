@@ -72,7 +72,7 @@ def draw_map(sweep: Sweep, table: dict[str, list[Any]], path: str | Path) -> Pat
     shown = combos[:MAX_PANELS]
     ssi = {}
     for case, value in zip(sweep.cases(), table["stick_slip_index"], strict=True):
-        key = tuple(case[n] for n in names) + (case["initial"],)
+        key = (*(case[n] for n in names), case["initial"])
         ssi[key] = value
     first = sweep.initials[0]
     cols = min(3, len(shown))
@@ -91,7 +91,7 @@ def draw_map(sweep: Sweep, table: dict[str, list[Any]], path: str | Path) -> Pat
                     point = {x_name: xv, **fixed}
                     if y_name:
                         point[y_name] = sweep.axes[y_name][j]
-                    z[j, i] = ssi[tuple(point[n] for n in names) + (initial,)]
+                    z[j, i] = ssi[(*(point[n] for n in names), initial)]
             return z
 
         z = grid_of(first)

@@ -16,7 +16,7 @@ from typing import Any
 
 from .. import __version__
 from .cases import METRICS
-from .engines import EngineLost, dask_client, dask_engine, local_pool
+from .engines import EngineLostError, dask_client, dask_engine, local_pool
 from .spec import Sweep, SweepError, load_sweep
 from .store import MAP, ResultStore
 
@@ -77,7 +77,7 @@ def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
             store.add(rows)
             if bar is not None:
                 bar.update(len(rows))
-    except EngineLost as exc:
+    except EngineLostError as exc:
         lost = str(exc)
     finally:
         wall = time.perf_counter() - start
