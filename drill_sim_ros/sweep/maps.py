@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..physics.config import RigConfig
-from .spec import Sweep, case_inputs
+from .spec import Sweep, axis_label, case_inputs
 
 __all__ = ["MAX_PANELS", "SSI_LIMIT", "draw_map"]
 
@@ -60,6 +60,7 @@ def draw_map(sweep: Sweep, table: dict[str, list[Any]], path: str | Path) -> Pat
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
     names = list(sweep.axes)
@@ -107,7 +108,9 @@ def draw_map(sweep: Sweep, table: dict[str, list[Any]], path: str | Path) -> Pat
             other = grid_of(sweep.initials[1])
             split = ((z >= SSI_LIMIT) != (other >= SSI_LIMIT)).astype(float)
             if two_d and split.any():
-                ax.contourf(x, y, split, levels=[0.5, 1.5], colors="none", hatches=["//"])
+                ax.pcolor(x, y, np.ma.masked_equal(split, 0.0), shading="nearest",
+                          cmap=ListedColormap(["none"]), hatch="//", edgecolor="k",
+                          linewidth=0.0)
                 handles.append(Patch(facecolor="none", edgecolor="k", hatch="//",
                                      label="bistable: sticks from rest, not from steady"))
         if two_d:
@@ -120,11 +123,11 @@ def draw_map(sweep: Sweep, table: dict[str, list[Any]], path: str | Path) -> Pat
                 handles.append(plt.Line2D([], [], color="red", ls="--", lw=1.5, label=(
                     "linear-stability limit of steady rotation\n"
                     "(Ma-M0)/ws·exp(-ω/ws) = b; unstable at lower speed")))
-        ax.set_xlabel(x_name)
+        ax.set_xlabel(axis_label(x_name))
         if x_labels:
             ax.set_xticks(x, x_labels)
         if y_name:
-            ax.set_ylabel(y_name)
+            ax.set_ylabel(axis_label(y_name))
             if y_labels:
                 ax.set_yticks(y, y_labels)
         else:

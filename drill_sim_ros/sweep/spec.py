@@ -33,7 +33,7 @@ from ..physics.batch import INITIAL_CONDITIONS
 from ..physics.config import SPECS, RigConfig
 from ..physics.errors import ConfigError
 
-__all__ = ["CONTROLLER_PREFIX", "Sweep", "SweepError", "load_sweep"]
+__all__ = ["CONTROLLER_PREFIX", "Sweep", "SweepError", "axis_label", "case_inputs", "load_sweep"]
 
 CONTROLLER_PREFIX = "controller."
 KEYS = ("base", "controller", "duration", "window", "initial", "axes", "node")
@@ -171,28 +171,39 @@ def _model_fingerprint(rig: Mapping[str, Any], ctl: Mapping[str, Any] | None) ->
     return json.dumps(doc, sort_keys=True)
 
 
-def _check_value(sweep: Sweep, name: str, value: Any) -> None:
-    """One axis value on the base: the rig's and the controller's own validation."""
-    rig, ctl = case_inputs(sweep, {name: value})
-    try:
-        RigConfig.from_params(rig)
-        if ctl is not None:
-            Settings.from_values(ctl)
-    except ValueError as exc:
-        raise SweepError(f"axes.{name}: value {value!r}: {exc}") from None
-
-
-def _check_effect(sweep: Sweep, name: str) -> None:
-    """An axis must change the model somewhere in the grid (e.g. friction.wob needs
-    friction.bit_radius > 0); checked on the base and with each value of every other axis."""
-    values = sweep.axes[name]
-    if len(values) < 2:
-        return
+def _contexts(sweep: Sweep, name: str) -> list[dict[str, Any]]:
+    """Where an axis value is judged: on the base, and with each value of every other axis."""
     contexts: list[dict[str, Any]] = [{}]
     for other, vals in sweep.axes.items():
         if other != name:
             contexts += [{other: v} for v in vals]
-    for context in contexts:
+    return contexts
+
+
+def _check_value(sweep: Sweep, name: str, value: Any) -> None:
+    """One axis value, with the rig's and the controller's own validation: refused if no
+    context accepts it (a value that fails only in some combinations, e.g. M0 > Ma for
+    some Ma on another axis, makes those cases fail with an error row instead)."""
+    first = None
+    for context in _contexts(sweep, name):
+        rig, ctl = case_inputs(sweep, {**context, name: value})
+        try:
+            RigConfig.from_params(rig)
+            if ctl is not None:
+                Settings.from_values(ctl)
+            return
+        except ValueError as exc:
+            first = first or exc
+    raise SweepError(f"axes.{name}: value {value!r}: {first}")
+
+
+def _check_effect(sweep: Sweep, name: str) -> None:
+    """An axis must change the model somewhere in the grid (e.g. friction.wob needs
+    friction.bit_radius > 0); checked in each context of ``_contexts``."""
+    values = sweep.axes[name]
+    if len(values) < 2:
+        return
+    for context in _contexts(sweep, name):
         prints = set()
         for v in values:
             try:
@@ -203,6 +214,14 @@ def _check_effect(sweep: Sweep, name: str) -> None:
             return
     raise SweepError(f"axes.{name}: has no effect on the base {sweep.base_path} "
                      f"(every value gives the same model)")
+
+
+def axis_label(name: str) -> str:
+    """``name (unit)`` for figures."""
+    spec = (CONTROLLER_PARAMS.get(name[len(CONTROLLER_PREFIX):])
+            if name.startswith(CONTROLLER_PREFIX) else SPECS.get(name))
+    unit = spec.unit.replace("*", "·") if spec is not None else ""
+    return f"{name} ({unit})" if unit else name
 
 
 def load_sweep(path: str | Path) -> Sweep:
