@@ -19,10 +19,12 @@ setup(
     ],
     # Every third-party module the package imports (test/test_dependencies.py checks it).
     # ROS 2 itself comes from a ROS install (package.xml) or, for pip users, the `ros` extra.
-    install_requires=["numpy", "numba", "mcap", "matplotlib", "PyYAML", "zstandard", "tqdm"],
+    install_requires=["numpy", "numba", "mcap", "matplotlib", "PyYAML", "zstandard", "tqdm",
+                      "pyarrow"],
     extras_require={
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
         "lz4": ["lz4"],  # reading bags with lz4-compressed chunks (written by other tools)
+        "cluster": ["dask[distributed]", "distributed"],  # drill-sim sweep --scheduler
     },
     zip_safe=True,
     maintainer="drill_sim_ros maintainers",

@@ -214,3 +214,13 @@ axes:
     assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
     rows = _rows(tmp_path / "out")[1:]
     assert not math.isclose(float(rows[0][5]), float(rows[1][5]))
+
+
+def test_without_dask_the_scheduler_option_is_one_line(small, tmp_path, capsys, monkeypatch):
+    path, _ = small
+    monkeypatch.setitem(__import__("sys").modules, "distributed", None)  # not installed
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--scheduler", "local"]) == 2
+    err = capsys.readouterr().err
+    assert err == "drill-sim: error: --scheduler needs Dask: pip install " \
+                  "'drill_sim_ros[cluster]'\n"
+    assert not (tmp_path / "o").exists()

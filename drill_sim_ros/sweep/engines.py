@@ -14,7 +14,7 @@ from typing import Any
 from .cases import run_chunk
 from .spec import Sweep, SweepError
 
-__all__ = ["EngineLostError", "dask_engine", "local_pool"]
+__all__ = ["EngineLostError", "dask_client", "dask_engine", "local_pool", "require_dask"]
 
 Rows = list[dict[str, Any]]
 
@@ -38,7 +38,8 @@ def local_pool(sweep: Sweep, chunks: list[list[dict]], workers: int) -> Iterator
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _distributed():
+def require_dask():
+    """The ``distributed`` module, or SweepError saying how to install it."""
     try:
         import distributed
     except ImportError:
@@ -50,7 +51,7 @@ def _distributed():
 def dask_client(scheduler: str, workers: int):
     """A Dask client: ``local`` starts a LocalCluster of ``workers`` single-threaded
     processes on 127.0.0.1; anything else is a scheduler address (tcp://HOST:PORT)."""
-    distributed = _distributed()
+    distributed = require_dask()
     if scheduler == "local":
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -65,7 +66,7 @@ def dask_client(scheduler: str, workers: int):
 
 def dask_engine(sweep: Sweep, chunks: list[list[dict]], client: Any) -> Iterator[Rows]:
     """Chunks as Dask tasks; a task on a worker that dies is re-run on another."""
-    distributed = _distributed()
+    distributed = require_dask()
     futures = [client.submit(run_chunk, sweep, chunk, pure=False) for chunk in chunks]
     try:
         for future in distributed.as_completed(futures):

@@ -55,16 +55,20 @@ def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
     if chunk is not None and chunk < 1:
         raise SweepError(f"--chunk-size: must be >= 1, got {chunk}")
     workers = workers or os.cpu_count() or 1
-    store = ResultStore(out, sweep, columns(sweep))
+    client = cluster = None
+    if scheduler is not None:  # before anything is written: a bad address writes nothing
+        client, cluster = dask_client(scheduler, workers)
+        workers = max(1, sum(client.nthreads().values()))
+    try:
+        store = ResultStore(out, sweep, columns(sweep))
+    except SweepError:
+        _close(client, cluster)
+        raise
     pending = [c for c in sweep.cases() if c["case"] not in store.done]
     engine = "local pool" if scheduler is None else f"dask {scheduler}"
     meta: dict[str, Any] = {"sweep": sweep.resolved(), "package_version": __version__,
                             "cases": sweep.size, "engine": engine, "status": "running"}
     store.write_meta(meta)
-    client = cluster = None
-    if scheduler is not None and pending:
-        client, cluster = dask_client(scheduler, workers)
-        workers = max(1, sum(client.nthreads().values()))
     size = chunk or chunk_size(len(pending), workers)
     chunks = [pending[i:i + size] for i in range(0, len(pending), size)]
     bar = _bar(sweep.size, len(store.done), progress)
@@ -83,10 +87,7 @@ def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
         wall = time.perf_counter() - start
         if bar is not None:
             bar.close()
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+        _close(client, cluster)
         ran = len(store.done) - (sweep.size - len(pending))
         meta.update({"workers": workers, "chunk_size": size, "wall_time_s": wall,
                      "cases_run": ran, "cases_per_s": ran / wall if wall > 0 else None,
@@ -103,6 +104,13 @@ def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
         draw_map(sweep, table, store.dir / MAP)
     store.write_meta(meta)
     return SweepOutcome(meta, table, lost)
+
+
+def _close(client: Any, cluster: Any) -> None:
+    if client is not None:
+        client.close()
+    if cluster is not None:
+        cluster.close()
 
 
 def _bar(total: int, done: int, enabled: bool):

@@ -144,11 +144,9 @@ class ResultStore:
 
 
 def _write_parquet(table: dict[str, list[Any]], path: Path) -> None:
-    try:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-    except ImportError:
-        raise SweepError("results.parquet needs pyarrow (pip install pyarrow)") from None
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     tmp = path.with_suffix(".parquet.tmp")
     pq.write_table(pa.table(table), tmp)
     os.replace(tmp, path)
