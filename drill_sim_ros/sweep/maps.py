@@ -6,7 +6,8 @@ and the hatched region is where the outcome depends on the start (bistability). 
 two-inertia Stribeck case with sigma = 1 and no controller, the dashed red line is the
 linear-stability limit of steady rotation: the friction's negative slope
 (Ma - M0)/ws·exp(-w/ws) equals the bit's damping b, and steady rotation is unstable on the
-low-speed side of it.
+low-speed side of it. Grey cells have no SSI: the bit never moved in the window (or the
+case failed).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ __all__ = ["MAX_PANELS", "SSI_LIMIT", "draw_map"]
 MAX_PANELS = 12
 SSI_LIMIT = 0.5  # the stick-slip boundary drawn
 SSI_CLIP = 2.0  # colour scale top
+UNDEFINED = "0.65"  # grey: no mean speed to divide by
 
 
 def _positions(values: list[Any]) -> tuple[np.ndarray, list[str] | None]:
@@ -80,6 +82,7 @@ def draw_map(sweep: Sweep, table: dict[str, list[Any]], path: str | Path) -> Pat
     rows = math.ceil(len(shown) / cols)
     fig, grid = plt.subplots(rows, cols, figsize=(5.2 * cols + 1.0, 4.2 * rows),
                              squeeze=False, constrained_layout=True)
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad=UNDEFINED)
     image = None
     for k, combo in enumerate(shown):
         ax = grid[k // cols][k % cols]
@@ -97,8 +100,11 @@ def draw_map(sweep: Sweep, table: dict[str, list[Any]], path: str | Path) -> Pat
 
         z = grid_of(first)
         image = ax.pcolormesh(x, y, np.minimum(z, SSI_CLIP), shading="nearest",
-                              cmap="viridis", vmin=0.0, vmax=SSI_CLIP)
+                              cmap=cmap, vmin=0.0, vmax=SSI_CLIP)
         handles = []
+        if np.isnan(z).any():
+            handles.append(Patch(color=UNDEFINED, label="SSI undefined: bit stuck "
+                                                        "throughout (or the case failed)"))
         two_d = y_name is not None and len(x) > 1 and len(y) > 1
         if two_d and np.nanmin(z) < SSI_LIMIT < np.nanmax(z):
             ax.contour(x, y, z, levels=[SSI_LIMIT], colors="white", linewidths=1.5)

@@ -1,0 +1,104 @@
+"""Batch kernel and `drill-sim sweep` speed. Prints one JSON object.
+
+    python bench/bench_sweep.py [--quick]      # inside tools/isolated (Dask binds loopback)
+
+- the batch path (``physics.batch.case_metrics``) on the paper case at 1 kHz: real-time
+  factor per core and ns per step (median of repeats, one process);
+- a 50 x 50 stability map of 120 s cases (speed x WOB on config/paper_wob.yaml, from rest:
+  2,500 cases, 300,000 simulated seconds) with the local pool of 2 processes and of 1,
+  and with a Dask LocalCluster of 2 workers and of 1. Wall times are end to end (process or
+  cluster start-up, results, map), the median of repeats for the 2-worker runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from drill_sim_ros.physics import RigConfig
+from drill_sim_ros.physics.batch import case_metrics
+from drill_sim_ros.sweep.run import run_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _kernel(sim_seconds: float, repeats: int) -> dict:
+    cfg = RigConfig.from_params()
+    case_metrics(cfg, 1.0, 0.5)  # compile / load the cache
+    walls = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        case_metrics(cfg, sim_seconds, 30.0)
+        walls.append(time.perf_counter() - start)
+    wall = statistics.median(walls)
+    steps = sim_seconds * cfg.rate_hz
+    return {"median_x_real_time": sim_seconds / wall, "min_x_real_time": sim_seconds / max(walls),
+            "ns_per_step": wall / steps * 1e9, "sim_seconds": sim_seconds, "repeats": repeats}
+
+
+def _map_file(tmp: Path, num: int) -> Path:
+    path = tmp / "map.yaml"
+    path.write_text(f"""
+base: {ROOT / "config" / "paper_wob.yaml"}
+duration: 120.0
+window: 30.0
+initial: rest
+axes:
+  drive.speed_setpoint: {{start: 5.0, stop: 100.0, num: {num}}}
+  friction.wob: {{start: 100000.0, stop: 1000000.0, num: {num}}}
+""")
+    return path
+
+
+def _sweep(path: Path, repeats: int, **engine) -> dict:
+    walls, runs = [], []
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            outcome = run_sweep(path, Path(tmp) / "out", **engine)
+            walls.append(time.perf_counter() - start)
+            runs.append(outcome.meta["wall_time_s"])
+    cases = outcome.meta["cases"]
+    wall = statistics.median(walls)
+    return {"median_wall_s": wall, "walls_s": walls, "cases": cases,
+            "cases_per_s": cases / wall, "median_run_phase_s": statistics.median(runs),
+            **{k: v for k, v in engine.items() if v is not None}}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
+    args = parser.parse_args()
+    repeats, sim, num = (3, 20.0, 10) if args.quick else (7, 200.0, 50)
+    kernel = _kernel(sim, repeats)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = _map_file(Path(tmp), num)
+        run_sweep(path, Path(tmp) / "warm", workers=1)  # numba cache on disk, figure fonts
+        many = 1 if args.quick else 3
+        pool2 = _sweep(path, many, workers=2)
+        pool1 = _sweep(path, 1, workers=1)
+        dask2 = _sweep(path, many, workers=2, scheduler="local")
+        dask1 = _sweep(path, 1, workers=1, scheduler="local")
+    print(json.dumps({
+        "benchmark": "sweep",
+        "machine": {"cpu": platform.processor() or platform.machine(),
+                    "cores": os.cpu_count(), "python": platform.python_version()},
+        "batch_kernel_paper_case_1khz": kernel,
+        "map": {"grid": f"{num} x {num}", "case_seconds": 120.0,
+                "pool_2": pool2, "pool_1": pool1, "dask_2": dask2, "dask_1": dask1,
+                "pool_scaling_1_to_2": pool1["median_wall_s"] / pool2["median_wall_s"],
+                "dask_scaling_1_to_2": dask1["median_wall_s"] / dask2["median_wall_s"],
+                "dask_2_over_pool_2": dask2["median_wall_s"] / pool2["median_wall_s"]},
+        "targets": {"batch_x_real_time": 10000, "map_50x50_wall_s": 60.0,
+                    "dask_2_over_pool_2": 1.15},
+    }, indent=2))
+
+
+if __name__ == "__main__":
+    main()
