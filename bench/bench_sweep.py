@@ -7,7 +7,7 @@
 - a 50 x 50 stability map of 120 s cases (speed x WOB on config/paper_wob.yaml, from rest:
   2,500 cases, 300,000 simulated seconds) with the local pool of 2 processes and of 1,
   and with a Dask LocalCluster of 2 workers and of 1. Wall times are end to end (process or
-  cluster start-up, results, map), the median of repeats for the 2-worker runs.
+  cluster start-up, results, map), medians of interleaved repeats.
 """
 
 from __future__ import annotations
@@ -56,19 +56,29 @@ axes:
     return path
 
 
-def _sweep(path: Path, repeats: int, **engine) -> dict:
-    walls, runs = [], []
+ENGINES = {"pool_2": {"workers": 2}, "dask_2": {"workers": 2, "scheduler": "local"},
+           "pool_1": {"workers": 1}, "dask_1": {"workers": 1, "scheduler": "local"}}
+
+
+def _sweeps(path: Path, repeats: int) -> dict:
+    """Each engine ``repeats`` times, interleaved (so that a busy spell of the machine does
+    not fall on one engine only)."""
+    runs: dict[str, list[tuple[float, float]]] = {name: [] for name in ENGINES}
     for _ in range(repeats):
-        with tempfile.TemporaryDirectory() as tmp:
-            start = time.perf_counter()
-            outcome = run_sweep(path, Path(tmp) / "out", **engine)
-            walls.append(time.perf_counter() - start)
-            runs.append(outcome.meta["wall_time_s"])
+        for name, engine in ENGINES.items():
+            with tempfile.TemporaryDirectory() as tmp:
+                start = time.perf_counter()
+                outcome = run_sweep(path, Path(tmp) / "out", **engine)
+                runs[name].append((time.perf_counter() - start, outcome.meta["wall_time_s"]))
     cases = outcome.meta["cases"]
-    wall = statistics.median(walls)
-    return {"median_wall_s": wall, "walls_s": walls, "cases": cases,
-            "cases_per_s": cases / wall, "median_run_phase_s": statistics.median(runs),
-            **{k: v for k, v in engine.items() if v is not None}}
+    out = {}
+    for name, pairs in runs.items():
+        wall = statistics.median(w for w, _ in pairs)
+        out[name] = {"median_wall_s": wall, "walls_s": [w for w, _ in pairs],
+                     "cases": cases, "cases_per_s": cases / wall,
+                     "median_run_phase_s": statistics.median(r for _, r in pairs),
+                     **ENGINES[name]}
+    return out
 
 
 def main() -> None:
@@ -80,18 +90,15 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         path = _map_file(Path(tmp), num)
         run_sweep(path, Path(tmp) / "warm", workers=1)  # numba cache on disk, figure fonts
-        many = 1 if args.quick else 3
-        pool2 = _sweep(path, many, workers=2)
-        pool1 = _sweep(path, 1, workers=1)
-        dask2 = _sweep(path, many, workers=2, scheduler="local")
-        dask1 = _sweep(path, 1, workers=1, scheduler="local")
+        runs = _sweeps(path, 1 if args.quick else 3)
+    pool2, pool1, dask2, dask1 = (runs[n] for n in ("pool_2", "pool_1", "dask_2", "dask_1"))
     print(json.dumps({
         "benchmark": "sweep",
         "machine": {"cpu": platform.processor() or platform.machine(),
                     "cores": os.cpu_count(), "python": platform.python_version()},
         "batch_kernel_paper_case_1khz": kernel,
         "map": {"grid": f"{num} x {num}", "case_seconds": 120.0,
-                "pool_2": pool2, "pool_1": pool1, "dask_2": dask2, "dask_1": dask1,
+                **runs, "load_average_after": os.getloadavg(),
                 "pool_scaling_1_to_2": pool1["median_wall_s"] / pool2["median_wall_s"],
                 "dask_scaling_1_to_2": dask1["median_wall_s"] / dask2["median_wall_s"],
                 "dask_2_over_pool_2": dask2["median_wall_s"] / pool2["median_wall_s"]},

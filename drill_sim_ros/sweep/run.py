@@ -20,7 +20,7 @@ from .engines import EngineLostError, dask_client, dask_engine, local_pool
 from .spec import Sweep, SweepError, load_sweep
 from .store import MAP, ResultStore
 
-__all__ = ["MAX_CHUNK", "SweepOutcome", "chunk_size", "run_sweep"]
+__all__ = ["MAX_CHUNK", "SweepOutcome", "chunk_size", "columns", "run_sweep", "summary_line"]
 
 MAX_CHUNK = 64
 

@@ -19,7 +19,7 @@ import itertools
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +55,7 @@ class Sweep:
     duration: float
     window: float
     initial: str
-    axes: dict[str, list[Any]] = field(default_factory=dict)
+    axes: dict[str, list[Any]]
 
     @property
     def initials(self) -> tuple[str, ...]:
@@ -120,9 +120,9 @@ def _plain(node: yaml.Node, where: str) -> Any:
     return out
 
 
-def _number(where: str, value: Any, positive: bool = True) -> float:
+def _seconds(where: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-            not math.isfinite(value) or (positive and value <= 0):
+            not math.isfinite(value) or value <= 0:
         raise SweepError(f"{where}: expected a positive number of seconds, got {value!r}")
     return float(value)
 
@@ -274,8 +274,8 @@ def _build(path: Path, doc: dict[str, Any]) -> Sweep:
             Settings.from_values(controller)
         except ValueError as exc:
             raise SweepError(f"controller: {exc}") from None
-    duration = _number("duration", doc["duration"])
-    window = _number("window", doc.get("window", 30.0))
+    duration = _seconds("duration", doc["duration"])
+    window = _seconds("window", doc.get("window", 30.0))
     initial = doc.get("initial", "rest")
     if initial not in (*INITIAL_CONDITIONS, "both"):
         raise SweepError(f"initial: must be rest, steady or both, got {initial!r}")

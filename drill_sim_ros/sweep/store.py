@@ -18,13 +18,12 @@ from typing import Any
 
 from .spec import Sweep, SweepError
 
-__all__ = ["RESULTS", "SWEEP_JSON", "ResultStore"]
+__all__ = ["MAP", "PARQUET", "RESULTS", "SWEEP_JSON", "ResultStore"]
 
 RESULTS = "results.csv"
 PARQUET = "results.parquet"
 SWEEP_JSON = "sweep.json"
 MAP = "map.png"
-OURS = {RESULTS, PARQUET, SWEEP_JSON, MAP}
 
 
 def _cell(value: Any) -> str:
