@@ -8,6 +8,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import logging
 import multiprocessing
+import signal
 from collections.abc import Iterator
 from typing import Any
 
@@ -23,10 +24,16 @@ class EngineLostError(RuntimeError):
     """The workers went away (a lost cluster); what finished is saved."""
 
 
+def _ignore_sigint() -> None:
+    """Ctrl-C is for the parent: it stops handing out chunks and keeps what finished."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def local_pool(sweep: Sweep, chunks: list[list[dict]], workers: int) -> Iterator[Rows]:
     """``workers`` processes on this machine (spawned: no state shared with this one)."""
     ctx = multiprocessing.get_context("spawn")
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                  initializer=_ignore_sigint)
     try:
         futures = [pool.submit(run_chunk, sweep, chunk) for chunk in chunks]
         for future in cf.as_completed(futures):
