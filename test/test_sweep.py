@@ -224,3 +224,12 @@ def test_without_dask_the_scheduler_option_is_one_line(small, tmp_path, capsys, 
     assert err == "drill-sim: error: --scheduler needs Dask: pip install " \
                   "'drill_sim_ros[cluster]'\n"
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("name,cases", [("paper_map", 5000), ("ztorque_envelope", 5000)])
+def test_presets_load_and_are_installed(name, cases):
+    from drill_sim_ros.sweep.spec import load_sweep
+
+    assert load_sweep(ROOT / "config" / "sweeps" / f"{name}.yaml").size == cases
+    assert 'glob("config/sweeps/*.yaml")' in (ROOT / "setup.py").read_text()
+    assert (ROOT / "docs" / f"{name}.png").is_file()
