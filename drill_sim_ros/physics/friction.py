@@ -10,7 +10,7 @@ from numba import njit
 from .errors import ConfigError
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
                        sigma: float) -> float:
     """|m_f| of eq. (5) at bit speed ``speed`` >= 0 (rad/s): M0 + (Ma - M0) e^{-(w/ws)^sigma}.
