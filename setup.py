@@ -14,16 +14,18 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/config/sweeps", glob("config/sweeps/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
         (f"share/{PACKAGE}/foxglove", glob("foxglove/*.json")),
     ],
     # Every third-party module the package imports (test/test_dependencies.py checks it).
     # ROS 2 itself comes from a ROS install (package.xml) or, for pip users, the `ros` extra.
     install_requires=["numpy", "numba", "mcap", "matplotlib", "PyYAML", "zstandard", "tqdm",
-                      "foxglove-sdk"],
+                      "foxglove-sdk", "pyarrow"],
     extras_require={
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
         "lz4": ["lz4"],  # reading bags with lz4-compressed chunks (written by other tools)
+        "cluster": ["dask[distributed]", "distributed"],  # drill-sim sweep --scheduler
     },
     zip_safe=True,
     maintainer="drill_sim_ros maintainers",
