@@ -34,25 +34,27 @@ def one_line(exc: BaseException) -> str:
 
 
 class _Signals:
-    """SIGINT/SIGTERM. While a node starts they are only remembered, never raised into
-    whatever code runs then (numba's compiler, a ctypes callback); once the executor spins
-    they interrupt it like Ctrl-C (rclpy's own handlers, installed by ``rclpy.init``, chain
-    to these; the EventsExecutor stops on nothing else)."""
+    """SIGINT/SIGTERM are only remembered, never raised into whatever code runs then (numba's
+    compiler, a callback holding a handle): rclpy's own handlers, installed by
+    ``rclpy.init`` and chained to this one, shut the context down, which ends a
+    SingleThreadedExecutor's spin; :func:`keep_spinning` ends the other loops."""
 
     received = False
-    spinning = False
 
     @classmethod
     def take_over(cls) -> None:
-        cls.received = cls.spinning = False
+        cls.received = False
         signal.signal(signal.SIGINT, cls._note)
         signal.signal(signal.SIGTERM, cls._note)
 
     @classmethod
     def _note(cls, signum: int, frame: object) -> None:
         cls.received = True
-        if cls.spinning:
-            raise KeyboardInterrupt
+
+
+def keep_spinning(executor: Executor) -> bool:
+    """False once the executor's context is shut down or a signal came."""
+    return rclpy.ok(context=executor.context) and not _Signals.received
 
 
 def spin_forever(executor: Executor) -> None:
@@ -61,7 +63,7 @@ def spin_forever(executor: Executor) -> None:
     if isinstance(executor, SingleThreadedExecutor):
         executor.spin()
         return
-    while rclpy.ok(context=executor.context):
+    while keep_spinning(executor):
         executor.spin_once(timeout_sec=0.1)
 
 
@@ -161,7 +163,6 @@ def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = 
         return 0
     code = 0
     try:
-        _Signals.spinning = True
         if _Signals.received or not rclpy.ok():  # a signal during start-up: just clean up
             pass
         elif spin is None:
