@@ -51,7 +51,7 @@ from ..diagnostics import COMMAND_TOPICS
 from .main import run_node
 from .params import NodeParameterError, declare_executor, plain
 from .params import read_only_descriptor as _descriptor
-from .qos import import_message_type, profile_from_qos, qos_from_profile, topic_list
+from .qos import chosen, import_message_type, profile_from_qos, qos_from_profile, topic_list
 
 __all__ = ["DEFAULT_PUBLISH_TOPICS", "DEFAULT_TOPICS", "FoxgloveBridgeNode", "main"]
 
@@ -261,11 +261,8 @@ class FoxgloveBridgeNode(Node):
             if name not in names_and_types or self.count_publishers(name) == 0:
                 self._remove(name)
         for name, types in names_and_types.items():
-            if self.wanted is not None:
-                if name not in self.wanted:
-                    continue
-            elif any(part.startswith("_") for part in name.split("/")):
-                continue  # hidden topic
+            if not chosen(name, self.wanted):
+                continue
             if len(types) != 1:
                 self._warn_once(f"types:{name}", f"not bridging {name}: several types {types}")
                 continue

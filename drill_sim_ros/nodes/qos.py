@@ -22,7 +22,7 @@ from rclpy.qos import (
 from ..bag import qos as bag_qos
 from .params import NodeParameterError
 
-__all__ = ["import_message_type", "profile_from_qos", "qos_from_profile", "topic_list"]
+__all__ = ["chosen", "import_message_type", "profile_from_qos", "qos_from_profile", "topic_list"]
 
 
 def profile_from_qos(profile: QoSProfile) -> dict[str, Any]:
@@ -120,3 +120,11 @@ def topic_list(value: Any, name: str) -> list[str]:
         if not items:
             return []
     raise NodeParameterError(f"parameter {name}: want a list of topic names, got {value!r}")
+
+
+def chosen(name: str, wanted: set[str] | None) -> bool:
+    """Whether a discovered topic is taken: listed in ``wanted``, or, with no list, not
+    hidden (no path element starting with ``_``)."""
+    if wanted is not None:
+        return name in wanted
+    return not any(part.startswith("_") for part in name.split("/"))

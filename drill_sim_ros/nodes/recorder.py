@@ -38,7 +38,7 @@ from ..bag.writer import BagWriter, default_bag_name
 from .main import error, one_line, run_node, spin_forever
 from .params import NodeParameterError, declare_executor
 from .params import read_only_descriptor as _descriptor
-from .qos import import_message_type, profile_from_qos, qos_from_profile, topic_list
+from .qos import chosen, import_message_type, profile_from_qos, qos_from_profile, topic_list
 
 __all__ = ["RecorderNode", "RecorderParameterError", "main"]
 
@@ -185,11 +185,8 @@ class RecorderNode(Node):
         except Exception:  # the context is shutting down
             return
         for name, types in names_and_types:
-            if self.wanted is not None:
-                if name not in self.wanted:
-                    continue
-            elif any(part.startswith("_") for part in name.split("/")):
-                continue  # hidden topic
+            if not chosen(name, self.wanted):
+                continue
             if len(types) != 1:
                 self._warn_once(
                     f"types:{name}", f"not recording {name}: it has several types {types}"

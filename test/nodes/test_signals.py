@@ -45,8 +45,9 @@ def _check(exe, tmp_path):
 
 @pytest.mark.parametrize("exe", EXECUTABLES)
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-@pytest.mark.parametrize("at", SAMPLE)
-def test_a_signal_at_a_sampled_moment_exits_0_quietly(exe, sig, at, tmp_path):
+@pytest.mark.parametrize("at", [*SAMPLE, *(pytest.param(t, marks=pytest.mark.exhaustive)
+                                         for t in SWEEP)])
+def test_a_signal_at_any_moment_exits_0_quietly(exe, sig, at, tmp_path):
     _check(exe, tmp_path)
     _signal_at(exe, sig, at, tmp_path)
 
@@ -57,11 +58,3 @@ def test_a_signal_stops_a_node_on_the_events_executor(exe, sig, tmp_path):
     _check(exe, tmp_path)
     _signal_at(exe, sig, 2.0, tmp_path, executor="events")
 
-
-@pytest.mark.exhaustive
-@pytest.mark.parametrize("exe", EXECUTABLES)
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-@pytest.mark.parametrize("at", SWEEP)
-def test_a_signal_at_any_moment_exits_0_quietly(exe, sig, at, tmp_path):
-    _check(exe, tmp_path)
-    _signal_at(exe, sig, at, tmp_path)
