@@ -3,7 +3,8 @@ during the imports, rcl's start-up, node construction and spinning.
 
 The window covered starts when the interpreter runs the entry point; the first tens of
 milliseconds after exec belong to CPython's own start-up, where a signal still has its
-default action. By default a sample of moments runs; ``pytest -m exhaustive`` sweeps every
+default action (40-100 ms here, more under load). By default a sample of moments from 0.2 s runs;
+``pytest -m exhaustive`` sweeps every
 50 ms from 0.1 s to 2 s."""
 
 import signal
@@ -16,7 +17,7 @@ import pytest
 
 BIN = Path(sys.executable).parent
 EXECUTABLES = ("rig", "controller", "recorder")
-SAMPLE = (0.1, 0.25, 0.4, 0.45, 0.6, 1.0, 1.6)
+SAMPLE = (0.2, 0.3, 0.4, 0.45, 0.6, 1.0, 1.6)  # after CPython start-up even under load
 SWEEP = tuple(round(0.1 + 0.05 * k, 2) for k in range(39))
 
 
