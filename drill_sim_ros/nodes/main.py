@@ -52,6 +52,10 @@ class _Signals:
         cls.received = True
 
 
+def _quiet(unraisable: object) -> None:
+    """An unraisablehook for a process that is stopping anyway."""
+
+
 def keep_spinning(executor: Executor) -> bool:
     """False once the executor's context is shut down or a signal came."""
     return rclpy.ok(context=executor.context) and not _Signals.received
@@ -147,17 +151,21 @@ def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = 
         stopped = _Signals.received or not rclpy.ok()  # SIGINT/SIGTERM while starting up
         rclpy.try_shutdown()
         if stopped:
+            sys.unraisablehook = _quiet  # half-built rclpy objects' __del__ must not print
             return 0
         error(prog, one_line(exc))
         return next((code for kinds, code in exit_codes if isinstance(exc, kinds)), EXIT_USAGE)
     kind = (node.get_parameter("executor").value if node.has_parameter("executor")
             else "single_threaded")
     try:
+        if _Signals.received or not rclpy.ok():
+            raise ExternalShutdownException  # stopped while starting: no executor on a dead context
         executor = make_executor(kind, warn=node.get_logger().warning)
         executor.add_node(node)
     except Exception:  # the context went away: a signal while starting up
         if rclpy.ok() and not _Signals.received:
             raise
+        sys.unraisablehook = _quiet  # a half-built executor's __del__ must not print
         node.destroy_node()
         rclpy.try_shutdown()
         return 0
