@@ -43,7 +43,9 @@ def one_line(proc, code, *words):
     (b"rig:\n  ros__parameters:\n    friction:\n      static_torque: 1.0e300\n",
      ["friction.static_torque", "<="]),
     (b"rig:\n  ros__parameters:\n    string:\n      stiffness: [1.0e300]\n",
-     ["string.stiffness", "substeps"]),
+     ["string.stiffness", "<= 1e+12"]),
+    (b"rig:\n  ros__parameters:\n    string:\n      inertia: [2900.0, 1.0e-6]\n",
+     ["string.inertia", "substeps"]),
 ])
 def test_bad_files_are_refused_by_params_and_simulate_alike(tmp_path, content, words):
     cfg = tmp_path / "bad.yaml"

@@ -62,11 +62,9 @@ def keep_spinning(executor: Executor) -> bool:
 
 
 def spin_forever(executor: Executor) -> None:
-    """Spin until shutdown or a signal. The EventsExecutor's ``spin`` never returns to Python,
-    so neither SIGINT nor SIGTERM would reach it: it is spun in short ``spin_once`` calls."""
-    if isinstance(executor, SingleThreadedExecutor):
-        executor.spin()
-        return
+    """Spin until shutdown or a signal, in short ``spin_once`` calls, so that a signal is
+    seen within 0.1 s whatever the executor (the EventsExecutor's ``spin`` never returns to
+    Python, and a busy rig can keep rclpy's wake-up from ending a plain ``spin``)."""
     while keep_spinning(executor):
         executor.spin_once(timeout_sec=0.1)
 

@@ -61,6 +61,11 @@ class Chain:
         }
 
 
+#: Largest lumped inertia, stiffness or damping accepted (SI units): far beyond any rig,
+#: small enough that no product in the model overflows.
+MAX_ELEMENT = 1.0e12
+
+
 def chain_from_lumped(inertia: Sequence[float], stiffness: Sequence[float],
                       damping: Sequence[float], ground_damping: Sequence[float]) -> Chain:
     """Check an explicit element list (``string.model: lumped``) and build the chain."""
@@ -80,6 +85,8 @@ def chain_from_lumped(inertia: Sequence[float], stiffness: Sequence[float],
             if not math.isfinite(value) or value < 0 or (strict and value == 0):
                 need = "> 0" if strict else ">= 0"
                 raise ConfigError(name, f"value {i} must be {need}, got {value:g}")
+            if value > MAX_ELEMENT:  # larger products (J * dw/dt) could overflow
+                raise ConfigError(name, f"value {i} must be <= {MAX_ELEMENT:g}, got {value:g}")
     return Chain(np.array(inertia, dtype=float), np.array(stiffness, dtype=float),
                  np.array(damping, dtype=float), np.array(ground_damping, dtype=float))
 

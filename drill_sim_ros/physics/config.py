@@ -35,9 +35,9 @@ def _p(*args: Any, **kw: Any) -> ParamSpec:
     return ParamSpec(*args, **kw)
 
 
-def _geometry(name: str, default: float, unit: str, text: str) -> ParamSpec:
-    """A ``string.model: geometry`` dimension: a structural double >= 0."""
-    return ParamSpec(f"string.{name}", "double", default, unit, f"geometry: {text}", 0.0, INF,
+def _geometry(name: str, default: float, unit: str, text: str, high: float) -> ParamSpec:
+    """A ``string.model: geometry`` dimension: a structural double in [0, ``high``]."""
+    return ParamSpec(f"string.{name}", "double", default, unit, f"geometry: {text}", 0.0, high,
                      structural=True)
 
 
@@ -55,24 +55,24 @@ PARAMETERS: tuple[ParamSpec, ...] = (
        "lumped: N relative (spring-parallel) dampers", structural=True),
     _p("string.ground_damping", "double_array", [18.0, 18.0], "N*m*s/rad",
        "lumped: N+1 absolute dampers to ground (b of eq. (6))", structural=True),
-    _geometry("length", 2500.0, "m", "drill-pipe length L1"),
-    _geometry("pipe_outer_diameter", 0.127, "m", "pipe outer diameter"),
-    _geometry("pipe_inner_diameter", 0.108, "m", "pipe inner diameter"),
-    _geometry("collar_length", 428.9, "m", "drill-collar length L2"),
-    _geometry("collar_outer_diameter", 0.180, "m", "collar outer diameter"),
-    _geometry("collar_inner_diameter", 0.103, "m", "collar inner diameter"),
-    _geometry("shear_modulus", 7.96e10, "Pa", "shear modulus G"),
-    _geometry("density", 7800.0, "kg/m^3", "steel density rho"),
-    _geometry("bit_inertia", 1.0, "kg*m^2", "bit inertia J_bit"),
+    _geometry("length", 2500.0, "m", "drill-pipe length L1", 1e5),
+    _geometry("pipe_outer_diameter", 0.127, "m", "pipe outer diameter", 10.0),
+    _geometry("pipe_inner_diameter", 0.108, "m", "pipe inner diameter", 10.0),
+    _geometry("collar_length", 428.9, "m", "drill-collar length L2", 1e5),
+    _geometry("collar_outer_diameter", 0.180, "m", "collar outer diameter", 10.0),
+    _geometry("collar_inner_diameter", 0.103, "m", "collar inner diameter", 10.0),
+    _geometry("shear_modulus", 7.96e10, "Pa", "shear modulus G", 1e13),
+    _geometry("density", 7800.0, "kg/m^3", "steel density rho", 1e5),
+    _geometry("bit_inertia", 1.0, "kg*m^2", "bit inertia J_bit", 1e6),
     _geometry("damping_per_length", 0.0216, "N*m*s/rad/m",
-              "viscous damping per metre b_f (eq. (2))"),
+              "viscous damping per metre b_f (eq. (2))", 1e6),
     _p("string.elements", "integer", 1, "", "geometry: number of pipe elements N",
        1, 2000, structural=True),
     # Top drive.
     _p("drive.mode", "string", "ideal_speed", "",
        "top drive: ideal_speed, pi_speed or torque", choices=DRIVE_MODES, structural=True),
     _p("drive.inertia", "double", 2900.0, "kg*m^2", "geometry: top-drive inertia J1",
-       0.0, INF, structural=True),
+       0.0, 1e6, structural=True),
     _p("drive.speed_setpoint", "double", 50.0, "rad/s", "initial top-drive speed setpoint",
        -INF, INF),
     _p("drive.torque", "double", 0.0, "N*m", "initial motor torque command (torque mode)",
