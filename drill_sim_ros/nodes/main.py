@@ -1,10 +1,9 @@
 """How every drill_sim_ros executable starts, spins and stops.
 
-``run_node`` gives the four nodes one behaviour: a one-line ``PROG: error: ...`` and a
-non-zero exit for anything that goes wrong at start-up (bad arguments, parameter files or
-parameter values), exit 0 on SIGINT/SIGTERM with no traceback (also when the signal lands
-while the executor builds its wait set, which rclpy reports as an RCLError), and a clean-up
-that a second Ctrl-C cannot interrupt.
+``run_node`` gives the nodes one behaviour: a one-line ``PROG: error: ...`` and a non-zero
+exit for anything that goes wrong at start-up (bad arguments, parameter files or parameter
+values), exit 0 on SIGINT/SIGTERM at any moment with no traceback, and a clean-up that a
+second Ctrl-C cannot interrupt. The node's ``executor`` parameter picks the executor.
 """
 
 from __future__ import annotations
@@ -29,8 +28,6 @@ EXIT_USAGE = 2
 def one_line(exc: BaseException) -> str:
     """An exception's message on one line (its type name if it has none)."""
     return " ".join(str(exc).split()) or type(exc).__name__
-
-
 
 
 class _Signals:
@@ -72,7 +69,7 @@ def spin_forever(executor: Executor) -> None:
 def make_executor(kind: str, context: Context | None = None,
                   warn: Callable[[str], None] | None = None) -> Executor:
     """The executor named by a node's ``executor`` parameter: ``events`` (rclpy's
-    EventsExecutor: about a third of the CPU per message) or ``single_threaded``; falls
+    EventsExecutor: less CPU per message) or ``single_threaded``; falls
     back to the latter, with a warning, if the events executor cannot be created."""
     if kind == "events":
         try:
@@ -130,9 +127,6 @@ def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = 
     try:
         with _c_stderr() as rcl_log:
             rclpy.init(args=args)
-    except KeyboardInterrupt:
-        rclpy.try_shutdown()
-        return 0
     except Exception as exc:  # rcl could not parse the arguments or a parameter file
         error(prog, _without_source_paths(one_line(exc)))
         return EXIT_USAGE
@@ -169,7 +163,7 @@ def run_node(prog: str, make_node: Callable[[], Node], args: list[str] | None = 
         return 0
     code = 0
     try:
-        if _Signals.received or not rclpy.ok():  # a signal during start-up: just clean up
+        if _Signals.received or not rclpy.ok():  # a signal since the check above: clean up
             pass
         elif spin is None:
             spin_forever(executor)
