@@ -20,8 +20,10 @@ def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
     >>> round(stribeck_magnitude(50.0, 57950.0, 37000.0, 1.0, 1.0), 6)  # ~M0 when fast
     37000.0
     """
-    ratio = speed / ws
-    if sigma != 1.0:  # pow(r, 1.0) is r exactly; skipping it is only faster
+    ratio = speed
+    if ws != 1.0:  # r / 1.0 is r exactly and pow(r, 1.0) is r: skipping them is only faster
+        ratio = speed / ws
+    if sigma != 1.0:
         ratio = ratio ** sigma
     return coulomb + (static - coulomb) * math.exp(-ratio)
 
