@@ -17,6 +17,10 @@ allocates nothing, and without the runtime the array arguments of the inner call
 reference-counted on every call (that was most of the cost of a step). The right-hand side
 and the functions it calls are inlined into the RK4 step (another ~15 %), and the RK4 step
 into the step loop (a call passes every array as a struct of 7 to 9 words: ~15 % more).
+For two inertias (the paper's model) the RK4 step keeps its stages in registers instead of
+work arrays, and the step loop is compiled once per top-drive model so that the drive's
+branches fold away: each about 1.3x on the paper's case, with the same operations in the
+same order, so the same bits.
 """
 
 from __future__ import annotations
@@ -126,6 +130,72 @@ def _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, 
         out[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def _rhs_two(p0, p1, w0, w1, z, mode, j0, j1, k, c, g0, g1, fr, drive, ctl):
+    """``_rhs`` for two inertias with the state in registers: the same operations in the
+    same order (so the same bits); returns (dphi_0, dphi_1, dw_0, dw_1, dz)."""
+    if drive == TORQUE:
+        motor = ctl[C_TORQUE]
+    elif drive == PI_SPEED:
+        motor = min(max(ctl[C_KP] * (ctl[C_SPEED] - w0) + ctl[C_KI] * z, -ctl[C_LIMIT]),
+                    ctl[C_LIMIT])
+    else:
+        motor = 0.0
+    tau = k * (p0 - p1) + c * (w0 - w1)
+    dw0 = (motor - tau - g0 * w0) / j0
+    acc = 0.0
+    dp1 = 0.0
+    if mode != 0:
+        s = float(mode)
+        f = stribeck_magnitude(max(s * w1, 0.0), fr[F_STATIC], fr[F_COULOMB], fr[F_WS],
+                               fr[F_SIGMA])
+        acc = (tau - g1 * w1) / j1 - s * f / j1
+        dp1 = w1
+    dz = 0.0
+    if drive == IDEAL_SPEED:
+        dw0 = 0.0
+    elif drive == PI_SPEED:
+        e = ctl[C_SPEED] - w0
+        u = ctl[C_KP] * e + ctl[C_KI] * z
+        lim = ctl[C_LIMIT]
+        if not ((u > lim and e > 0.0) or (u < -lim and e < 0.0)):
+            dz = e
+    return w0, dp1, dw0, acc, dz
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _rk4_two(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, out):
+    """``_rk4`` for two inertias, every stage in registers (bit-identical to ``_rk4``)."""
+    j0, j1, k, c, g0, g1 = (inertia[0], inertia[1], stiffness[0], damping[0], ground[0],
+                            ground[1])
+    p0, p1, w0, w1, z = x[0], x[1], x[2], x[3], x[4]
+    a0, a1, a2, a3, a4 = _rhs_two(p0, p1, w0, w1, z, mode, j0, j1, k, c, g0, g1, fr, drive,
+                                  ctl)
+    hh = 0.5 * h
+    b0, b1, b2, b3, b4 = _rhs_two(p0 + hh * a0, p1 + hh * a1, w0 + hh * a2, w1 + hh * a3,
+                                  z + hh * a4, mode, j0, j1, k, c, g0, g1, fr, drive, ctl)
+    c0, c1, c2, c3, c4 = _rhs_two(p0 + hh * b0, p1 + hh * b1, w0 + hh * b2, w1 + hh * b3,
+                                  z + hh * b4, mode, j0, j1, k, c, g0, g1, fr, drive, ctl)
+    d0, d1, d2, d3, d4 = _rhs_two(p0 + h * c0, p1 + h * c1, w0 + h * c2, w1 + h * c3,
+                                  z + h * c4, mode, j0, j1, k, c, g0, g1, fr, drive, ctl)
+    h6 = h / 6.0
+    out[0] = p0 + h6 * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
+    out[1] = p1 + h6 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+    out[2] = w0 + h6 * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+    out[3] = w1 + h6 * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
+    out[4] = z + h6 * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _substep(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, out):
+    """One RK4 step of length ``h`` from ``x`` into ``out``: the register kernel for two
+    inertias (the paper's model), the array kernel for more."""
+    if inertia.shape[0] == 2:
+        _rk4_two(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, out)
+    else:
+        _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, out)
+
+
 @njit(cache=True, _nrt=False)
 def bit_load(x, stiffness, damping, n):
     """Torque the string applies to the bit with the bit held still (N·m), eq. (4)'s M_e."""
@@ -167,8 +237,8 @@ def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, 
     side = 0
     while hi - lo > THETA_TOLERANCE:
         theta = illinois_point(lo, flo, hi, fhi)
-        _rk4(x, theta * h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work,
-             probe)
+        _substep(x, theta * h, mode, inertia, stiffness, damping, ground, fr, drive, ctl,
+                 work, probe)
         f = _event(probe, mode, stiffness, damping, n, fr[F_STATIC])
         ended = _ended(f, mode)
         if ended:
@@ -237,8 +307,24 @@ def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, ns
     """Integrate ``nsteps`` steps of ``dt`` from step number ``step0``; return the new mode.
 
     Commands in ``ctl`` are held over the steps. A row of ``out`` is written after each step
-    whose number (counted from t = 0) is a multiple of ``every``. ``work`` has 8 rows.
+    whose number (counted from t = 0) is a multiple of ``every``. ``work`` has 8 rows. The
+    step loop is compiled once per top-drive model, with the model a constant in each.
     """
+    if drive == IDEAL_SPEED:
+        return _advance(x, mode, inertia, stiffness, damping, ground, fr, IDEAL_SPEED, ctl,
+                        dt, nsub, nsteps, every, step0, out, work)
+    if drive == PI_SPEED:
+        return _advance(x, mode, inertia, stiffness, damping, ground, fr, PI_SPEED, ctl, dt,
+                        nsub, nsteps, every, step0, out, work)
+    return _advance(x, mode, inertia, stiffness, damping, ground, fr, TORQUE, ctl, dt, nsub,
+                    nsteps, every, step0, out, work)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, nsub, nsteps,
+             every, step0, out, work):
+    """``advance`` with ``drive`` a constant once inlined: the branches on the drive in the
+    right-hand side fold away (about 15 % of a step of the paper's case)."""
     n = inertia.shape[0]
     h = dt / nsub
     trial, probe = work[5], work[6]
@@ -256,8 +342,8 @@ def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, ns
             remaining = h
             events = 0
             while remaining > 0.0:
-                _rk4(x, remaining, mode, inertia, stiffness, damping, ground, fr, drive, ctl,
-                     work, trial)
+                _substep(x, remaining, mode, inertia, stiffness, damping, ground, fr, drive,
+                         ctl, work, trial)
                 f1 = _event(trial, mode, stiffness, damping, n, static)
                 if events >= MAX_EVENTS_PER_SUBSTEP or not _ended(f1, mode):
                     _copy(trial, x)
