@@ -29,7 +29,7 @@ import math
 
 from numba import njit
 
-from .drive import IDEAL_SPEED, PI_SPEED, TORQUE
+from .drive import DRIVE_MODES, IDEAL_SPEED, PI_SPEED, TORQUE
 from .friction import stribeck_magnitude
 
 #: Columns of an output row, SI units (s, rad, rad/s, N·m; ``stuck`` is 1.0 or 0.0).
@@ -130,7 +130,7 @@ def _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, 
         out[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def _rhs_two(p0, p1, w0, w1, z, mode, j0, j1, k, c, g0, g1, fr, drive, ctl):
     """``_rhs`` for two inertias with the state in registers: the same operations in the
     same order (so the same bits); returns (dphi_0, dphi_1, dw_0, dw_1, dz)."""
@@ -301,30 +301,36 @@ def write_outputs(x, mode, time, inertia, stiffness, damping, ground, fr, drive,
     row[_STUCK] = 1.0 if mode == 0 else 0.0
 
 
-@njit(cache=True, _nrt=False)
 def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, nsub, nsteps,
             every, step0, out, work):
     """Integrate ``nsteps`` steps of ``dt`` from step number ``step0``; return the new mode.
 
     Commands in ``ctl`` are held over the steps. A row of ``out`` is written after each step
     whose number (counted from t = 0) is a multiple of ``every``. ``work`` has 8 rows. The
-    step loop is compiled once per top-drive model, with the model a constant in each.
+    step loop is compiled for each top-drive model on its first use (cached on disk).
     """
-    if drive == IDEAL_SPEED:
-        return _advance(x, mode, inertia, stiffness, damping, ground, fr, IDEAL_SPEED, ctl,
-                        dt, nsub, nsteps, every, step0, out, work)
-    if drive == PI_SPEED:
-        return _advance(x, mode, inertia, stiffness, damping, ground, fr, PI_SPEED, ctl, dt,
+    return _STEP_LOOPS[drive](x, mode, inertia, stiffness, damping, ground, fr, ctl, dt,
+                              nsub, nsteps, every, step0, out, work)
+
+
+def _step_loop(drive: int):
+    """The step loop with ``drive`` a constant: the drive's branches in the right-hand side
+    fold away (about 15 % of a step of the paper's case)."""
+    @njit(cache=True, _nrt=False)
+    def loop(x, mode, inertia, stiffness, damping, ground, fr, ctl, dt, nsub, nsteps, every,
+             step0, out, work):
+        return _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt,
                         nsub, nsteps, every, step0, out, work)
-    return _advance(x, mode, inertia, stiffness, damping, ground, fr, TORQUE, ctl, dt, nsub,
-                    nsteps, every, step0, out, work)
+    return loop
+
+
+_STEP_LOOPS = tuple(_step_loop(code) for code in range(len(DRIVE_MODES)))
 
 
 @njit(cache=True, _nrt=False, inline="always")
 def _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, nsub, nsteps,
              every, step0, out, work):
-    """``advance`` with ``drive`` a constant once inlined: the branches on the drive in the
-    right-hand side fold away (about 15 % of a step of the paper's case)."""
+    """``advance``'s step loop (inlined into ``_step_loop``'s compiled functions)."""
     n = inertia.shape[0]
     h = dt / nsub
     trial, probe = work[5], work[6]
