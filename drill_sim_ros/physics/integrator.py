@@ -15,12 +15,12 @@ blocks.
 The kernel is compiled without numba's reference-counting runtime (``_nrt=False``): it
 allocates nothing, and without the runtime the array arguments of the inner calls are not
 reference-counted on every call (that was most of the cost of a step). The right-hand side
-and the functions it calls are inlined into the RK4 step (another ~15 %), and the RK4 step
-into the step loop (a call passes every array as a struct of 7 to 9 words: ~15 % more).
-For two inertias (the paper's model) the RK4 step keeps its stages in registers instead of
-work arrays, and the step loop is compiled once per top-drive model so that the drive's
-branches fold away: each about 1.3x on the paper's case, with the same operations in the
-same order, so the same bits.
+and the functions it calls are inlined into the RK4 step (another ~15 %). For two inertias
+(the paper's model) the RK4 step keeps its stages in registers instead of work arrays, and
+the step loop is compiled once per top-drive model so that the drive's branches fold away:
+each about 1.3x on the paper's case, with the same operations in the same order, so the
+same bits. The N-inertia RK4 step stays a call from the step loop: inlining it there too
+was ~5 % faster at 50 inertias but tripled the compile time of each drive model's loop.
 """
 
 from __future__ import annotations
@@ -106,7 +106,7 @@ def _rhs(x, wb, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx):
     return acc
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, out):
     """One classical RK4 step of length ``h`` from ``x`` into ``out`` (work: 5 rows). The
     bit speed of each stage's state is computed again in a register, the same operations
