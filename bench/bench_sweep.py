@@ -3,7 +3,8 @@
     python bench/bench_sweep.py [--quick]      # inside tools/isolated (Dask binds loopback)
 
 - the batch path (``physics.batch.case_metrics``) on the paper case at 1 kHz: real-time
-  factor per core and ns per step (median of repeats, one process);
+  factor per core and ns per step (median of repeats, one process), and beside it the
+  floor under a step on this machine (``kernel_floor.py``);
 - a 50 x 50 stability map of 120 s cases (speed x WOB on config/paper_wob.yaml, from rest:
   2,500 cases, 300,000 simulated seconds) with the local pool of 2 processes and of 1,
   and with a Dask LocalCluster of 2 workers and of 1. Wall times are end to end (process or
@@ -20,6 +21,8 @@ import statistics
 import tempfile
 import time
 from pathlib import Path
+
+from kernel_floor import floor  # bench/kernel_floor.py: the script directory is on sys.path
 
 from drill_sim_ros.physics import RigConfig
 from drill_sim_ros.physics.batch import case_metrics
@@ -87,6 +90,7 @@ def main() -> None:
     args = parser.parse_args()
     repeats, sim, num = (3, 20.0, 10) if args.quick else (7, 200.0, 50)
     kernel = _kernel(sim, repeats)
+    least = floor(200_000 if args.quick else 1_000_000, repeats)
     with tempfile.TemporaryDirectory() as tmp:
         path = _map_file(Path(tmp), num)
         run_sweep(path, Path(tmp) / "warm", workers=1)  # numba cache on disk, figure fonts
@@ -97,6 +101,7 @@ def main() -> None:
         "machine": {"cpu": platform.processor() or platform.machine(),
                     "cores": os.cpu_count(), "python": platform.python_version()},
         "batch_kernel_paper_case_1khz": kernel,
+        "step_floor_paper_case_1khz": least,
         "map": {"grid": f"{num} x {num}", "case_seconds": 120.0,
                 **runs, "load_average_after": os.getloadavg(),
                 "pool_scaling_1_to_2": pool1["median_wall_s"] / pool2["median_wall_s"],
