@@ -61,14 +61,41 @@ def _copy(src, dst):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _motor_torque(x, n, drive, ctl):
-    """Motor torque M (N·m) for the PI and torque drives (ideal speed: unused)."""
+def _motor_torque(speed, z, drive, ctl):
+    """Motor torque M (N·m) at top-drive speed ``speed`` (rad/s) and PI integral ``z`` (rad)
+    for the PI and torque drives (ideal speed: unused)."""
     if drive == TORQUE:
         return ctl[C_TORQUE]
     if drive == PI_SPEED:
-        u = ctl[C_KP] * (ctl[C_SPEED] - x[n]) + ctl[C_KI] * x[2 * n]
+        u = ctl[C_KP] * (ctl[C_SPEED] - speed) + ctl[C_KI] * z
         return min(max(u, -ctl[C_LIMIT]), ctl[C_LIMIT])
     return 0.0
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _integral_rate(speed, z, drive, ctl):
+    """dz/dt of the PI drive (rad/s): the speed error, held at 0 while the output is saturated
+    and the error would drive it further (anti-windup); 0 for the other drives."""
+    if drive != PI_SPEED:
+        return 0.0
+    e = ctl[C_SPEED] - speed
+    u = ctl[C_KP] * e + ctl[C_KI] * z
+    lim = ctl[C_LIMIT]
+    if (u > lim and e > 0.0) or (u < -lim and e < 0.0):
+        return 0.0
+    return e
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _bit_acceleration(spring, wb, mode, jb, gb, fr):
+    """The bit's dw/dt (rad/s^2) under torque ``spring`` (N·m) from the string above, eq. (6):
+    0 when stuck (mode 0), else with the friction of eq. (5) against the slip direction."""
+    if mode == 0:
+        return 0.0
+    s = float(mode)
+    f = stribeck_magnitude(max(s * wb, 0.0), fr[F_STATIC], fr[F_COULOMB], fr[F_WS],
+                           fr[F_SIGMA])
+    return (spring - gb * wb) / jb - s * f / jb
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -79,30 +106,19 @@ def _rhs(x, wb, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx):
     trip through memory (a store, then a load that has to wait for it) lengthens it."""
     n = inertia.shape[0]
     b = n - 1
-    prev = _motor_torque(x, n, drive, ctl)
+    prev = _motor_torque(x[n], x[2 * n], drive, ctl)
     for i in range(b):
         tau = stiffness[i] * (x[i] - x[i + 1]) + damping[i] * (x[n + i] - x[n + i + 1])
         dx[i] = x[n + i]
         dx[n + i] = (prev - tau - ground[i] * x[n + i]) / inertia[i]
         prev = tau
-    acc = 0.0  # stuck: the bit is clamped
-    dx[b] = 0.0
-    if mode != 0:  # slipping: no spring below the bit (prev is prev - 0.0), the friction
-        s = float(mode)
-        f = stribeck_magnitude(max(s * wb, 0.0), fr[F_STATIC], fr[F_COULOMB], fr[F_WS],
-                               fr[F_SIGMA])
-        acc = (prev - ground[b] * wb) / inertia[b] - s * f / inertia[b]
-        dx[b] = wb
+    # no spring below the bit (prev is prev - 0.0); stuck, the bit is clamped
+    acc = _bit_acceleration(prev, wb, mode, inertia[b], ground[b], fr)
+    dx[b] = wb if mode != 0 else 0.0
     dx[n + b] = acc
-    dx[2 * n] = 0.0
+    dx[2 * n] = _integral_rate(x[n], x[2 * n], drive, ctl)
     if drive == IDEAL_SPEED:
         dx[n] = 0.0
-    elif drive == PI_SPEED:
-        e = ctl[C_SPEED] - x[n]
-        u = ctl[C_KP] * e + ctl[C_KI] * x[2 * n]
-        lim = ctl[C_LIMIT]
-        if not ((u > lim and e > 0.0) or (u < -lim and e < 0.0)):  # anti-windup
-            dx[2 * n] = e
     return acc
 
 
@@ -134,33 +150,12 @@ def _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, 
 def _rhs_two(p0, p1, w0, w1, z, mode, j0, j1, k, c, g0, g1, fr, drive, ctl):
     """``_rhs`` for two inertias with the state in registers: the same operations in the
     same order (so the same bits); returns (dphi_0, dphi_1, dw_0, dw_1, dz)."""
-    if drive == TORQUE:
-        motor = ctl[C_TORQUE]
-    elif drive == PI_SPEED:
-        motor = min(max(ctl[C_KP] * (ctl[C_SPEED] - w0) + ctl[C_KI] * z, -ctl[C_LIMIT]),
-                    ctl[C_LIMIT])
-    else:
-        motor = 0.0
     tau = k * (p0 - p1) + c * (w0 - w1)
-    dw0 = (motor - tau - g0 * w0) / j0
-    acc = 0.0
-    dp1 = 0.0
-    if mode != 0:
-        s = float(mode)
-        f = stribeck_magnitude(max(s * w1, 0.0), fr[F_STATIC], fr[F_COULOMB], fr[F_WS],
-                               fr[F_SIGMA])
-        acc = (tau - g1 * w1) / j1 - s * f / j1
-        dp1 = w1
-    dz = 0.0
-    if drive == IDEAL_SPEED:
-        dw0 = 0.0
-    elif drive == PI_SPEED:
-        e = ctl[C_SPEED] - w0
-        u = ctl[C_KP] * e + ctl[C_KI] * z
-        lim = ctl[C_LIMIT]
-        if not ((u > lim and e > 0.0) or (u < -lim and e < 0.0)):
-            dz = e
-    return w0, dp1, dw0, acc, dz
+    dw0 = 0.0
+    if drive != IDEAL_SPEED:
+        dw0 = (_motor_torque(w0, z, drive, ctl) - tau - g0 * w0) / j0
+    return (w0, w1 if mode != 0 else 0.0, dw0, _bit_acceleration(tau, w1, mode, j1, g1, fr),
+            _integral_rate(w0, z, drive, ctl))
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -288,7 +283,7 @@ def write_outputs(x, mode, time, inertia, stiffness, damping, ground, fr, drive,
         # the inertial torque of this step's setpoint change averaged over the step.
         motor = surface + ground[0] * x[n] + inertia[0] * ctl[C_JUMP] / dt
     else:
-        motor = _motor_torque(x, n, drive, ctl)
+        motor = _motor_torque(x[n], x[2 * n], drive, ctl)
     row[_TIME] = time
     row[_TD_ANGLE] = x[0]
     row[_TD_SPEED] = x[n]
