@@ -84,6 +84,13 @@ def _sweeps(path: Path, repeats: int) -> dict:
     return out
 
 
+def _paired(a: dict, b: dict) -> dict:
+    """Wall-time ratios a / b of the runs made one after the other (robust to the machine's
+    drift over minutes), and their median."""
+    ratios = [x / y for x, y in zip(a["walls_s"], b["walls_s"], strict=True)]
+    return {"median": statistics.median(ratios), "ratios": ratios}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
@@ -106,7 +113,8 @@ def main() -> None:
                 **runs, "load_average_after": os.getloadavg(),
                 "pool_scaling_1_to_2": pool1["median_wall_s"] / pool2["median_wall_s"],
                 "dask_scaling_1_to_2": dask1["median_wall_s"] / dask2["median_wall_s"],
-                "dask_2_over_pool_2": dask2["median_wall_s"] / pool2["median_wall_s"]},
+                "dask_2_over_pool_2": dask2["median_wall_s"] / pool2["median_wall_s"],
+                "dask_2_over_pool_2_paired": _paired(dask2, pool2)},
         "targets": {"batch_x_real_time": 10000, "map_50x50_wall_s": 60.0,
                     "dask_2_over_pool_2": 1.15},
     }, indent=2))

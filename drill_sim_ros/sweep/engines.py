@@ -15,7 +15,8 @@ from typing import Any
 from .cases import run_chunk
 from .spec import Sweep, SweepError
 
-__all__ = ["EngineLostError", "dask_client", "dask_engine", "local_pool", "require_dask"]
+__all__ = ["QUIET_LOCAL_CLUSTER", "EngineLostError", "dask_client", "dask_engine", "local_pool",
+           "require_dask"]
 
 Rows = list[dict[str, Any]]
 
@@ -45,6 +46,20 @@ def local_pool(sweep: Sweep, chunks: list[list[dict]], workers: int) -> Iterator
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+#: Dask's monitors feed its dashboard, which the sweep's LocalCluster does not start. At
+#: their defaults (each server's event-loop tick every 20 ms, system monitors every 0.5 s,
+#: each nanny's memory check every 0.1 s, each worker sampling its task's stack every 10 ms)
+#: the scheduler's thread used 1.1-1.8 s of CPU in a 900-case map on 2 cores (0.3-0.5 s
+#: with these), time taken from the cases. Set for the LocalCluster only; a cluster given by
+#: address keeps its own configuration.
+QUIET_LOCAL_CLUSTER = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.worker.profile.enabled": False,
+}
+
+
 def require_dask():
     """The ``distributed`` module, or SweepError saying how to install it."""
     try:
@@ -60,9 +75,12 @@ def dask_client(scheduler: str, workers: int):
     processes on 127.0.0.1; anything else is a scheduler address (tcp://HOST:PORT)."""
     distributed = require_dask()
     if scheduler == "local":
-        cluster = distributed.LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=None, silence_logs=logging.ERROR)
+        import dask
+
+        with dask.config.set(QUIET_LOCAL_CLUSTER):  # read as the servers start
+            cluster = distributed.LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                dashboard_address=None, silence_logs=logging.ERROR)
         return distributed.Client(cluster), cluster
     try:
         return distributed.Client(scheduler, timeout=10), None
