@@ -12,7 +12,8 @@ Run it inside the network namespace wrapper (``make bench`` does): ``tools/isola
 2. The rig at ``publish_rate_hz: 1000`` (every output topic at 1 kHz, real time): the
    recorder's message counts per topic, /joint_states lost (published by the rig, from its
    diagnostics, and not in the bag), CPU %, and peak RSS after each of ``--memory-minutes``
-   (default 1; a soak: 1 10; --quick: 0.25).
+   (default 1; a soak: 1 10; --quick: 0.25). Beside it, the floor: the CPU % of a process
+   that subscribes to the same topics and does nothing with the messages.
 
 Both run on each executor (the recorder's ``executor``), side by side in the same run.
 """
@@ -68,6 +69,37 @@ PUBLISHER = textwrap.dedent(
     pub.wait_for_all_acked(Duration(seconds=30))
     print(f"{count / elapsed:.1f}", flush=True)
     node.destroy_node()
+    rclpy.try_shutdown()
+    """
+)
+
+
+#: The least a recorder built on rclpy costs: a subscriber to every topic on the graph (raw
+#: CDR bytes, reliable, the recorder's depth) whose callbacks do nothing. Prints the topics.
+BARE_SUBSCRIBER = textwrap.dedent(
+    """
+    import sys, time
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from drill_sim_ros.nodes.main import make_executor, spin_forever
+    from drill_sim_ros.nodes.qos import import_message_type
+    from drill_sim_ros.nodes.recorder import SUBSCRIPTION_DEPTH
+    rclpy.init()
+    node = rclpy.create_node("bench_bare_subscriber")
+    time.sleep(2.0)  # a discovery round, as the recorder waits for one
+    qos = QoSProfile(depth=SUBSCRIPTION_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+    names = []
+    for name, types in node.get_topic_names_and_types():
+        node.create_subscription(import_message_type(types[0]), name, lambda data: None, qos,
+                                 raw=True)
+        names.append(name)
+    print(" ".join(names), flush=True)
+    executor = make_executor(sys.argv[1])
+    executor.add_node(node)
+    try:
+        spin_forever(executor)
+    except KeyboardInterrupt:
+        pass
     rclpy.try_shutdown()
     """
 )
@@ -232,6 +264,32 @@ def bench_rig(minutes: list[float], executor: str, tmp: Path) -> dict:
     }
 
 
+def bench_rig_floor(seconds: float, executor: str, tmp: Path) -> dict:
+    """The rig as in ``bench_rig``, received by BARE_SUBSCRIBER instead of the recorder: the
+    CPU floor under the recorder's figure on this machine."""
+    params = tmp / "rig_1khz.yaml"
+    params.write_text(RIG_PARAMS)
+    rig = subprocess.Popen(
+        [str(BIN / "rig"), "--ros-args", "--log-level", "warn", "--params-file", str(params)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    bare = subprocess.Popen([sys.executable, "-c", BARE_SUBSCRIBER, executor],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        topics = bare.stdout.readline().split()  # subscribed
+        proc = psutil.Process(bare.pid)
+        _wait_subscribed(proc)
+        t0, cpu0 = time.monotonic(), sum(proc.cpu_times()[:2])
+        time.sleep(seconds)
+        cpu = sum(proc.cpu_times()[:2]) - cpu0
+        wall = time.monotonic() - t0
+    finally:
+        _stop(bare)
+        _stop(rig)
+    return {"topics": topics, "seconds": seconds,
+            "subscriber_cpu_percent": round(100 * cpu / wall, 1)}
+
+
 def _joint_states_between_diagnostics(reader: BagReader) -> tuple[int, int]:
     """(published, recorded) /joint_states between two recorded /diagnostics, the first and
     the last within the recorded /joint_states: the rig's ``published`` count went from a to
@@ -288,6 +346,8 @@ def main() -> int:
                 print(f"bench_recorder: {executor}, rig at 1 kHz for {max(minutes)} min",
                       file=sys.stderr)
                 result["rig_1khz"][executor] = bench_rig(minutes, executor, tmp)
+                result["rig_1khz"][executor]["floor_bare_subscriber"] = bench_rig_floor(
+                    min(minutes) * 60, executor, tmp)
     print(json.dumps(result, indent=2))
     return 0
 

@@ -21,10 +21,13 @@ Run it inside ``tools/isolated`` (``make bench`` does). The rig runs as its own 
 - ``lockstep``: lockstep rig (1 kHz steps, 100 Hz publish: 10 steps per control step); this
   process is a Python controller that answers each joint_states with a cmd_speed.
 - ``controller_1khz_inputs``: the controller node's CPU with its three inputs at 1 kHz each.
+- ``lockstep_floor``: ``lockstep`` against a process that answers each command with the
+  rig's outputs of one period made in advance (6 Float64, /clock, joint_states): what the
+  lockstep figure can reach here with these outputs, before any physics or bookkeeping.
 - ``echo_floor``: for scale, round trips/s of one Float64 between this process and a bare
   echo process: what a lockstep round trip costs here before any physics or outputs.
 
-The last three run on each executor (``lockstep`` and ``echo_floor``: both processes';
+The last four run on each executor (``lockstep`` and the floors: both processes';
 ``controller_1khz_inputs``: the controller's), three times each, interleaved; medians and
 every run are reported.
 """
@@ -264,9 +267,10 @@ def bench_fast(seconds: float, follow_clock: bool) -> dict:
             "target_50x": factor >= 50.0}
 
 
-def bench_lockstep(seconds: float, executor: str) -> dict:
+def bench_lockstep(seconds: float, executor: str, rig=None) -> dict:
     """A Python controller in another process (this one) driving a lockstep rig: one
-    command per 10-step period; both sides spun by ``executor``."""
+    command per 10-step period; both sides spun by ``executor``. ``rig`` starts the process
+    that plays the rig (default: the rig node)."""
     obs = Observer(executor)
     pub = obs.node.create_publisher(Float64, "cmd_speed", 100)
     cmd = Float64(data=50.0)
@@ -285,7 +289,7 @@ def bench_lockstep(seconds: float, executor: str) -> dict:
         state["t_last"] = now
         pub.publish(cmd)
 
-    rig = Rig("lockstep:=true", f"executor:={executor}")
+    rig = (rig or _lockstep_rig)(executor)
     try:
         obs.node.create_subscription(JointState, "joint_states", on_joints, QOS)
         if not obs.spin_until(lambda: state["steps"] > 10, 120.0):
@@ -305,6 +309,71 @@ def bench_lockstep(seconds: float, executor: str) -> dict:
             "sim_time_reached_s": round(sim, 2),
             "rig_cpu_percent_of_one_core": round(100 * (cpu1 - cpu0) / wall, 1),
             "target_2000_per_s": rate >= 2000.0}
+
+
+def _lockstep_rig(executor: str) -> Rig:
+    return Rig("lockstep:=true", f"executor:={executor}")
+
+
+#: Plays a lockstep rig without one: answers each cmd_speed with the rig's outputs of a period
+#: (its six Float64 topics, /clock and joint_states, CDR bytes made once, the stamp advanced by
+#: 10 ms), with the rig's QoS and executor; re-offers them every 0.1 s until the first command.
+OUTPUTS_ECHO = """
+import sys, rclpy
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from drill_sim_ros import topics
+from drill_sim_ros.bag import cdr
+from drill_sim_ros.nodes.main import make_executor, spin_forever
+from drill_sim_ros.nodes.rig import CLOCK_QOS, LOCKSTEP_COMMAND_QOS, OUTPUT_QOS
+rclpy.init()
+node = rclpy.create_node("bench_outputs_echo")
+floats = [node.create_publisher(Float64, t, OUTPUT_QOS) for t in topics.SCALAR_TOPICS]
+clock = node.create_publisher(Clock, "/clock", CLOCK_QOS)
+joints = node.create_publisher(JointState, "joint_states", OUTPUT_QOS)
+value = cdr.encode_float64(1.0)
+names = topics.JOINT_NAMES
+period = [0]
+def publish():
+    period[0] += 1
+    sec, nanosec = cdr.split_ns(period[0] * 10_000_000)
+    for pub in floats:
+        pub.publish(value)
+    clock.publish(cdr.encode_clock(sec, nanosec))
+    joints.publish(cdr.encode_joint_state(sec, nanosec, "", names, (1.0, 2.0), (3.0, 4.0),
+                                          (5.0, 6.0)))
+def on_command(msg):
+    timer.cancel()
+    publish()
+node.create_subscription(Float64, "cmd_speed", on_command, LOCKSTEP_COMMAND_QOS)
+timer = node.create_timer(0.1, publish)
+executor = make_executor(sys.argv[1])
+executor.add_node(node)
+try:
+    spin_forever(executor)
+except KeyboardInterrupt:
+    pass
+rclpy.try_shutdown()
+"""
+
+
+class _OutputsEcho(Rig):
+    """OUTPUTS_ECHO as a process, in place of the rig."""
+
+    def __init__(self, executor: str) -> None:
+        self.proc = subprocess.Popen([sys.executable, "-c", OUTPUTS_ECHO, executor],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                     text=True)
+        self.ps = psutil.Process(self.proc.pid)
+
+
+def bench_lockstep_floor(seconds: float, executor: str) -> dict:
+    """``lockstep`` with the rig's outputs but no rig: each command answered by a period's
+    messages made in advance (no physics, no bookkeeping). The floor under the lockstep
+    figure on this machine, for any rig that publishes these outputs from rclpy."""
+    return bench_lockstep(seconds, executor, _OutputsEcho)
 
 
 ECHO = """
@@ -440,6 +509,8 @@ def main() -> int:
         "lockstep": side_by_side(bench_lockstep, lock, repeats, "control_steps_per_s"),
         "controller_1khz_inputs": side_by_side(bench_controller, ctl, repeats,
                                                "controller_cpu_percent_of_one_core"),
+        "lockstep_floor": side_by_side(bench_lockstep_floor, lock, repeats,
+                                       "control_steps_per_s"),
         "echo_floor": side_by_side(bench_echo, lock / 2, repeats, "round_trips_per_s"),
     }
     result["machine"]["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]

@@ -4,7 +4,9 @@ runs of the steady slip at 50 rad/s):
 
 - ``minimal_rk4``: the RK4 step of eq. (6) with the paper's parameters compiled in as
   constants (ws = 1 and the products fold away), ideal top drive, bit slipping forward; no
-  event check, no rows. The figure issue 11 quotes as 56 ns.
+  event check, no rows. The figure issue 11 quotes as 56 ns. Like the integrator it skips
+  the Stribeck exponential where it no longer changes the friction (``flat_ratio``): at
+  50 rad/s it has none to compute.
 - ``register_step``: the integrator's own two-inertia step (``_rk4_two``) in a loop: the
   kernel's arithmetic with the parameters at run time, still without events or rows.
 
@@ -23,22 +25,32 @@ from numba import njit
 
 from drill_sim_ros.physics import RigConfig
 from drill_sim_ros.physics.batch import steady_state
+from drill_sim_ros.physics.friction import flat_ratio
 from drill_sim_ros.physics.integrator import _copy, _rk4_two
 from drill_sim_ros.physics.model import RigModel
+
+#: Table 1's Ma and M0, and the bit speed beyond which the Stribeck term is M0 exactly
+MA, M0 = 57950.0, 37000.0
+FLAT = flat_ratio(MA, M0)
+
+
+@njit(cache=True)
+def _friction(w):
+    return M0 if w > FLAT else M0 + (MA - M0) * math.exp(-w)
 
 
 @njit(cache=True)
 def _minimal(n, h, th_td, th_b):
-    jb, k, b, ma, m0, w_td = 388.0, 432.0, 18.0, 57950.0, 37000.0, 50.0
+    jb, k, b, w_td = 388.0, 432.0, 18.0, 50.0
     w_b = w_td
     for _ in range(n):
-        a1 = (k * (th_td - th_b) - b * w_b - (m0 + (ma - m0) * math.exp(-w_b))) / jb
+        a1 = (k * (th_td - th_b) - b * w_b - _friction(w_b)) / jb
         w2, t2, td2 = w_b + 0.5 * h * a1, th_b + 0.5 * h * w_b, th_td + 0.5 * h * w_td
-        a2 = (k * (td2 - t2) - b * w2 - (m0 + (ma - m0) * math.exp(-w2))) / jb
+        a2 = (k * (td2 - t2) - b * w2 - _friction(w2)) / jb
         w3, t3 = w_b + 0.5 * h * a2, th_b + 0.5 * h * w2
-        a3 = (k * (td2 - t3) - b * w3 - (m0 + (ma - m0) * math.exp(-w3))) / jb
+        a3 = (k * (td2 - t3) - b * w3 - _friction(w3)) / jb
         w4, t4, td4 = w_b + h * a3, th_b + h * w3, th_td + h * w_td
-        a4 = (k * (td4 - t4) - b * w4 - (m0 + (ma - m0) * math.exp(-w4))) / jb
+        a4 = (k * (td4 - t4) - b * w4 - _friction(w4)) / jb
         th_b += h / 6.0 * (w_b + 2.0 * w2 + 2.0 * w3 + w4)
         w_b += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         th_td = td4

@@ -19,7 +19,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .config import RigConfig
-from .friction import stribeck_magnitude
+from .friction import flat_ratio, stribeck_magnitude
 from .integrator import COLUMN
 from .metrics import summarize
 from .model import AXIAL_COLUMN, RigModel
@@ -46,7 +46,8 @@ def steady_state(config: RigConfig, speed: float) -> tuple[np.ndarray, np.ndarra
     static, coulomb = config.friction.torques()
     fp = config.friction
     friction = math.copysign(stribeck_magnitude(abs(speed), static, coulomb,
-                                                fp.stribeck_speed, fp.stribeck_exponent),
+                                                fp.stribeck_speed, fp.stribeck_exponent,
+                                                flat_ratio(static, coulomb)),
                              speed) if speed != 0.0 and config.axial is None else 0.0
     n = len(chain.inertia)
     angles = np.zeros(n)

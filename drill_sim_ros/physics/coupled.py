@@ -22,6 +22,7 @@ from .integrator import (
     C_JUMP,
     C_SPEED,
     F_COULOMB,
+    F_FLAT,
     F_STATIC,
     IDEAL_SPEED,
     MAX_EVENTS_PER_SUBSTEP,
@@ -60,7 +61,9 @@ def _wob(x, contact, n, ax):
 
 @njit(cache=True, _nrt=False, inline="always")
 def _bit_torques(wob, fr, ax):
-    """Set the bit's (static, sliding) torque limits in ``fr`` for WOB ``wob`` (N)."""
+    """Set the bit's (static, sliding) torque limits in ``fr`` for WOB ``wob`` (N). They
+    change with every step, so the Stribeck exponential is always evaluated."""
+    fr[F_FLAT] = math.inf
     if ax[A_MODEL] == DETOURNAY:
         t = drag_torque(wob, ax[A_RADIUS], ax[A_RATIO], ax[A_WF], ax[A_MUG])
         fr[F_STATIC] = t

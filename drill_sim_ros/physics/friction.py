@@ -12,12 +12,17 @@ from .errors import ConfigError
 
 @njit(cache=True, _nrt=False, inline="always")
 def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
-                       sigma: float) -> float:
+                       sigma: float, flat: float) -> float:
     """|m_f| of eq. (5) at bit speed ``speed`` >= 0 (rad/s): M0 + (Ma - M0) e^{-(w/ws)^sigma}.
 
-    >>> stribeck_magnitude(0.0, 57950.0, 37000.0, 1.0, 1.0)  # Ma at rest
+    ``flat`` is ``flat_ratio(Ma, M0)``: beyond it the sum is M0 to the last bit, so the
+    exponential is not evaluated (pass ``math.inf`` to always evaluate it).
+
+    >>> stribeck_magnitude(0.0, 57950.0, 37000.0, 1.0, 1.0, math.inf)  # Ma at rest
     57950.0
-    >>> round(stribeck_magnitude(50.0, 57950.0, 37000.0, 1.0, 1.0), 6)  # ~M0 when fast
+    >>> round(stribeck_magnitude(5.0, 57950.0, 37000.0, 1.0, 1.0, math.inf), 3)
+    37141.16
+    >>> stribeck_magnitude(50.0, 57950.0, 37000.0, 1.0, 1.0, flat_ratio(57950.0, 37000.0))
     37000.0
     """
     ratio = speed
@@ -25,7 +30,31 @@ def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
         ratio = speed / ws
     if sigma != 1.0:
         ratio = ratio ** sigma
+    if ratio > flat:  # False for NaN: a non-finite speed still gives NaN
+        return coulomb
     return coulomb + (static - coulomb) * math.exp(-ratio)
+
+
+def flat_ratio(static: float, coulomb: float) -> float:
+    """The (w/ws)^sigma beyond which M0 + (Ma - M0) e^{-(w/ws)^sigma} rounds to M0 exactly,
+    so that ``stribeck_magnitude`` can skip the exponential without changing a bit.
+
+    Rounding to nearest, M0 + p is M0 whenever |p| is below a quarter of M0's ulp (half the
+    spacing of doubles on either side of M0, even just below a power of two). This returns
+    the ratio where |Ma - M0| e^{-ratio} is an eighth of that ulp, a margin of 2 over the
+    rounding of the log, the exp and the product. 0 if Ma = M0 (the term is 0); inf if M0 is
+    0 or the bound is not finite (never skip). About 38 rad/s for Table 1's Ma and M0.
+
+    >>> round(flat_ratio(57950.0, 37000.0), 2)
+    37.68
+    """
+    d = abs(static - coulomb)
+    if d == 0.0:
+        return 0.0
+    q = math.ulp(coulomb) / 8.0
+    if not (q > 0.0 and math.isfinite(d) and math.isfinite(coulomb)):
+        return math.inf
+    return math.log(d / q)
 
 
 @dataclass(frozen=True)

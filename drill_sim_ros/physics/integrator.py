@@ -45,7 +45,7 @@ _TIME, _TD_ANGLE, _TD_SPEED, _BIT_ANGLE, _BIT_SPEED = (COLUMN[f] for f in OUTPUT
 _STRING, _FRICTION, _BIT_TORQUE, _MOTOR, _STUCK = (COLUMN[f] for f in OUTPUT_FIELDS[5:])
 
 # Layout of the ``fr`` (friction) and ``ctl`` (drive and commands) parameter vectors.
-F_STATIC, F_COULOMB, F_WS, F_SIGMA = range(4)
+F_STATIC, F_COULOMB, F_WS, F_SIGMA, F_FLAT = range(5)  # F_FLAT: friction.flat_ratio
 C_KP, C_KI, C_LIMIT, C_SPEED, C_TORQUE, C_JUMP = range(6)
 N_CTL = 6
 MAX_EVENTS_PER_SUBSTEP = 8
@@ -94,7 +94,7 @@ def _bit_acceleration(spring, wb, mode, jb, gb, fr):
         return 0.0
     s = float(mode)
     f = stribeck_magnitude(max(s * wb, 0.0), fr[F_STATIC], fr[F_COULOMB], fr[F_WS],
-                           fr[F_SIGMA])
+                           fr[F_SIGMA], fr[F_FLAT])
     return (spring - gb * wb) / jb - s * f / jb
 
 
@@ -277,7 +277,7 @@ def write_outputs(x, mode, time, inertia, stiffness, damping, ground, fr, drive,
         friction = at_bit
     else:
         friction = mode * stribeck_magnitude(abs(x[n + b]), fr[F_STATIC], fr[F_COULOMB],
-                                             fr[F_WS], fr[F_SIGMA])
+                                             fr[F_WS], fr[F_SIGMA], fr[F_FLAT])
     if drive == IDEAL_SPEED:
         # Torque that keeps the top drive on its setpoint: string + ground damping, plus
         # the inertial torque of this step's setpoint change averaged over the step.

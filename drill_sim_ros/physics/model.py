@@ -22,12 +22,14 @@ from . import coupled as cp
 from .axial import hanging_state
 from .config import MAX_WOB, RigConfig
 from .errors import ConfigError, StateError
+from .friction import flat_ratio
 from .integrator import (
     C_KI,
     C_KP,
     C_LIMIT,
     C_SPEED,
     C_TORQUE,
+    F_FLAT,
     N_CTL,
     N_OUT,
     OUTPUT_FIELDS,
@@ -195,13 +197,15 @@ class RigModel:
         self._ax[cp.A_VBLOCK] = axial.block_speed
         self._modes[cp.CONTACT] = 1 if axial.bit_off_bottom == 0.0 else 0
         self._fr[0] = self._fr[1] = 0.0  # no WOB yet: nothing holds the bit
+        self._fr[F_FLAT] = math.inf  # the WOB, hence the torques, change every step
 
     def _set_friction(self, nsub: int | None = None) -> None:
         """Friction torques at the current WOB and the substeps they need (validated)."""
         fp = self.config.friction
         self.nsub = self.config.substeps(self._wob) if nsub is None else nsub
         static, coulomb = fp.torques(self._wob)
-        self._fr = np.array([static, coulomb, fp.stribeck_speed, fp.stribeck_exponent])
+        self._fr = np.array([static, coulomb, fp.stribeck_speed, fp.stribeck_exponent,
+                             flat_ratio(static, coulomb)])
 
     # ----------------------------------------------------------------- commands
     def command(self, commands: Commands) -> None:

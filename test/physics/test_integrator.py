@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from drill_sim_ros.physics.drive import IDEAL_SPEED, PI_SPEED, TORQUE
+from drill_sim_ros.physics.friction import flat_ratio
 from drill_sim_ros.physics.integrator import N_CTL, _rk4, _rk4_two, _substep
 
 
@@ -14,8 +15,9 @@ def _draw(rng, drive):
     stiffness, damping = rng.uniform(10.0, 1e4, 1), rng.uniform(0.0, 50.0, 1)
     ground = rng.uniform(0.0, 40.0, 2)
     static = rng.uniform(1e3, 6e4)
-    fr = np.array([static, static * rng.uniform(0.2, 1.0), rng.choice([1.0, rng.uniform(0.1, 5.0)]),
-                   rng.choice([1.0, rng.uniform(0.5, 2.5)])])
+    coulomb = static * rng.uniform(0.2, 1.0)
+    fr = np.array([static, coulomb, rng.choice([1.0, rng.uniform(0.1, 5.0)]),
+                   rng.choice([1.0, rng.uniform(0.5, 2.5)]), flat_ratio(static, coulomb)])
     ctl = np.zeros(N_CTL)
     ctl[:5] = [rng.uniform(0.0, 5e4), rng.uniform(0.0, 5e4), rng.choice([1e2, 1e6]),
                rng.uniform(-60.0, 60.0), rng.uniform(-5e4, 5e4)]
