@@ -319,43 +319,43 @@ def _lockstep_rig(executor: str) -> Rig:
 #: (its six Float64 topics, /clock and joint_states, CDR bytes made once, the stamp advanced by
 #: 10 ms), with the rig's QoS and executor; re-offers them every 0.1 s until the first command.
 OUTPUTS_ECHO = """
-import sys, rclpy
-from rclpy.qos import QoSProfile
+import sys
+from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from drill_sim_ros import topics
 from drill_sim_ros.bag import cdr
-from drill_sim_ros.nodes.main import make_executor, spin_forever
+from drill_sim_ros.nodes.main import run_node
 from drill_sim_ros.nodes.rig import CLOCK_QOS, LOCKSTEP_COMMAND_QOS, OUTPUT_QOS
-rclpy.init()
-node = rclpy.create_node("bench_outputs_echo")
-floats = [node.create_publisher(Float64, t, OUTPUT_QOS) for t in topics.SCALAR_TOPICS]
-clock = node.create_publisher(Clock, "/clock", CLOCK_QOS)
-joints = node.create_publisher(JointState, "joint_states", OUTPUT_QOS)
-value = cdr.encode_float64(1.0)
-names = topics.JOINT_NAMES
-period = [0]
-def publish():
-    period[0] += 1
-    sec, nanosec = cdr.split_ns(period[0] * 10_000_000)
-    for pub in floats:
-        pub.publish(value)
-    clock.publish(cdr.encode_clock(sec, nanosec))
-    joints.publish(cdr.encode_joint_state(sec, nanosec, "", names, (1.0, 2.0), (3.0, 4.0),
-                                          (5.0, 6.0)))
-def on_command(msg):
-    timer.cancel()
-    publish()
-node.create_subscription(Float64, "cmd_speed", on_command, LOCKSTEP_COMMAND_QOS)
-timer = node.create_timer(0.1, publish)
-executor = make_executor(sys.argv[1])
-executor.add_node(node)
-try:
-    spin_forever(executor)
-except KeyboardInterrupt:
-    pass
-rclpy.try_shutdown()
+
+class OutputsEcho(Node):
+    def __init__(self):
+        super().__init__("bench_outputs_echo")
+        self.declare_parameter("executor", sys.argv[1])  # read by run_node
+        self.floats = [self.create_publisher(Float64, t, OUTPUT_QOS)
+                       for t in topics.SCALAR_TOPICS]
+        self.clock = self.create_publisher(Clock, "/clock", CLOCK_QOS)
+        self.joints = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
+        self.value = cdr.encode_float64(1.0)
+        self.period = 0
+        self.create_subscription(Float64, "cmd_speed", self.on_command, LOCKSTEP_COMMAND_QOS)
+        self.timer = self.create_timer(0.1, self.publish)
+
+    def publish(self):
+        self.period += 1
+        sec, nanosec = cdr.split_ns(self.period * 10_000_000)
+        for pub in self.floats:
+            pub.publish(self.value)
+        self.clock.publish(cdr.encode_clock(sec, nanosec))
+        self.joints.publish(cdr.encode_joint_state(
+            sec, nanosec, "", topics.JOINT_NAMES, (1.0, 2.0), (3.0, 4.0), (5.0, 6.0)))
+
+    def on_command(self, msg):
+        self.timer.cancel()
+        self.publish()
+
+sys.exit(run_node("bench_outputs_echo", OutputsEcho, []))
 """
 
 
