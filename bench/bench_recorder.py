@@ -79,28 +79,26 @@ PUBLISHER = textwrap.dedent(
 BARE_SUBSCRIBER = textwrap.dedent(
     """
     import sys, time
-    import rclpy
+    from rclpy.node import Node
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from drill_sim_ros.nodes.main import make_executor, spin_forever
+    from drill_sim_ros.nodes.main import run_node
     from drill_sim_ros.nodes.qos import import_message_type
     from drill_sim_ros.nodes.recorder import SUBSCRIPTION_DEPTH
-    rclpy.init()
-    node = rclpy.create_node("bench_bare_subscriber")
-    time.sleep(2.0)  # a discovery round, as the recorder waits for one
-    qos = QoSProfile(depth=SUBSCRIPTION_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
-    names = []
-    for name, types in node.get_topic_names_and_types():
-        node.create_subscription(import_message_type(types[0]), name, lambda data: None, qos,
-                                 raw=True)
-        names.append(name)
-    print(" ".join(names), flush=True)
-    executor = make_executor(sys.argv[1])
-    executor.add_node(node)
-    try:
-        spin_forever(executor)
-    except KeyboardInterrupt:
-        pass
-    rclpy.try_shutdown()
+
+    class BareSubscriber(Node):
+        def __init__(self):
+            super().__init__("bench_bare_subscriber")
+            self.declare_parameter("executor", sys.argv[1])  # read by run_node
+            time.sleep(2.0)  # a discovery round, as the recorder waits for one
+            qos = QoSProfile(depth=SUBSCRIPTION_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+            names = []
+            for name, types in self.get_topic_names_and_types():
+                self.create_subscription(import_message_type(types[0]), name,
+                                         lambda data: None, qos, raw=True)
+                names.append(name)
+            print(" ".join(names), flush=True)
+
+    sys.exit(run_node("bench_bare_subscriber", BareSubscriber, []))
     """
 )
 
