@@ -17,8 +17,9 @@ EXECUTORS = ("events", "single_threaded")
 
 def executors(results: dict) -> dict:
     """The executor comparison from the rig and recorder benches, per executor: lockstep,
-    controller and echo-floor medians, the recorder's zero-loss Float64 rate (zstd) and its
-    CPU and loss at the rig's full output (whatever ran; None for what did not)."""
+    controller and floor medians, the recorder's zero-loss Float64 rate (zstd), its CPU and
+    loss at the rig's full output and the bare subscriber's CPU there (whatever ran; None for
+    what did not)."""
     def get(tree, *keys):
         for key in keys:
             tree = tree.get(key) if isinstance(tree, dict) else None
@@ -32,6 +33,8 @@ def executors(results: dict) -> dict:
                                                 "median_control_steps_per_s"),
             "controller_cpu_percent": get(results, "rig", "controller_1khz_inputs", e,
                                           "median_controller_cpu_percent_of_one_core"),
+            "lockstep_floor_control_steps_per_s": get(results, "rig", "lockstep_floor", e,
+                                                      "median_control_steps_per_s"),
             "echo_floor_round_trips_per_s": get(results, "rig", "echo_floor", e,
                                                 "median_round_trips_per_s"),
             "recorder_float64_zero_loss_per_s": get(results, "recorder", "throughput",
@@ -39,6 +42,8 @@ def executors(results: dict) -> dict:
             "recorder_rig_1khz_cpu_percent": (rig_bag.get("samples") or [{}])[-1].get(
                 "recorder_cpu_percent"),
             "recorder_rig_1khz_lost": rig_bag.get("joint_states_lost"),
+            "bare_subscriber_rig_1khz_cpu_percent": get(rig_bag, "floor_bare_subscriber",
+                                                        "subscriber_cpu_percent"),
         }
     return out
 
