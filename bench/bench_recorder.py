@@ -206,7 +206,8 @@ rig:
 """
 
 
-def bench_rig(minutes: list[float], executor: str, tmp: Path) -> dict:
+def _start_rig(tmp: Path) -> subprocess.Popen:
+    """The rig with RIG_PARAMS, once it has compiled (or loaded) its physics and publishes."""
     params = tmp / "rig_1khz.yaml"
     params.write_text(RIG_PARAMS)
     rig = subprocess.Popen(
@@ -215,8 +216,13 @@ def bench_rig(minutes: list[float], executor: str, tmp: Path) -> dict:
         stderr=subprocess.PIPE,
         text=True,
     )
+    time.sleep(3.0)
+    return rig
+
+
+def bench_rig(minutes: list[float], executor: str, tmp: Path) -> dict:
+    rig = _start_rig(tmp)
     out = tmp / f"rig_bag_{executor}"
-    time.sleep(3.0)  # the rig compiles/loads its physics before publishing
     rec = _start_recorder(out, [], "zstd", executor)
     proc = psutil.Process(rec.pid)
     samples = []
@@ -265,12 +271,7 @@ def bench_rig(minutes: list[float], executor: str, tmp: Path) -> dict:
 def bench_rig_floor(seconds: float, executor: str, tmp: Path) -> dict:
     """The rig as in ``bench_rig``, received by BARE_SUBSCRIBER instead of the recorder: the
     CPU floor under the recorder's figure on this machine."""
-    params = tmp / "rig_1khz.yaml"
-    params.write_text(RIG_PARAMS)
-    rig = subprocess.Popen(
-        [str(BIN / "rig"), "--ros-args", "--log-level", "warn", "--params-file", str(params)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    rig = _start_rig(tmp)
     bare = subprocess.Popen([sys.executable, "-c", BARE_SUBSCRIBER, executor],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

@@ -70,10 +70,12 @@ def node_command(name: str) -> list[str]:
 
 
 class Rig:
-    """A node (the rig unless ``name`` says otherwise) as a separate process."""
+    """A node (the rig unless ``name`` says otherwise) as a separate process, or the
+    process ``command`` starts."""
 
-    def __init__(self, *params: str, name: str = "rig") -> None:
-        args = [*node_command(name), "--ros-args"]
+    def __init__(self, *params: str, name: str = "rig", command: list[str] | None = None
+                 ) -> None:
+        args = command or [*node_command(name), "--ros-args"]
         for p in params:
             args += ["-p", p]
         self.proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
@@ -316,8 +318,9 @@ def _lockstep_rig(executor: str) -> Rig:
 
 
 #: Plays a lockstep rig without one: answers each cmd_speed with the rig's outputs of a period
-#: (its six Float64 topics, /clock and joint_states, CDR bytes made once, the stamp advanced by
-#: 10 ms), with the rig's QoS and executor; re-offers them every 0.1 s until the first command.
+#: (its six Float64 topics with bytes made once, /clock and joint_states encoded per period as
+#: the rig does, the stamp advanced by 10 ms), with the rig's QoS and executor; re-offers them
+#: every 0.1 s until the first command.
 OUTPUTS_ECHO = """
 import sys
 from rclpy.node import Node
@@ -359,21 +362,16 @@ sys.exit(run_node("bench_outputs_echo", OutputsEcho, []))
 """
 
 
-class _OutputsEcho(Rig):
+def _outputs_echo(executor: str) -> Rig:
     """OUTPUTS_ECHO as a process, in place of the rig."""
-
-    def __init__(self, executor: str) -> None:
-        self.proc = subprocess.Popen([sys.executable, "-c", OUTPUTS_ECHO, executor],
-                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                     text=True)
-        self.ps = psutil.Process(self.proc.pid)
+    return Rig(command=[sys.executable, "-c", OUTPUTS_ECHO, executor])
 
 
 def bench_lockstep_floor(seconds: float, executor: str) -> dict:
     """``lockstep`` with the rig's outputs but no rig: each command answered by a period's
     messages made in advance (no physics, no bookkeeping). The floor under the lockstep
     figure on this machine, for any rig that publishes these outputs from rclpy."""
-    return bench_lockstep(seconds, executor, _OutputsEcho)
+    return bench_lockstep(seconds, executor, _outputs_echo)
 
 
 ECHO = """
