@@ -2,9 +2,10 @@
 
     python bench/bench_sweep.py [--quick]      # inside tools/isolated (Dask binds loopback)
 
-- the batch path (``physics.batch.case_metrics``) on the paper case at 1 kHz: real-time
-  factor per core and ns per step (median of repeats, one process), and beside it the
-  floor under a step on this machine (``kernel_floor.py``);
+- the batch path on the paper case at 1 kHz: one case (``physics.batch.case_metrics``)
+  and two cases run as a pair (``pair_metrics``, what ``drill-sim sweep`` does): real-time
+  factor per core and ns per case-step (medians of interleaved repeats, one process), and
+  beside it the floor under one case's step on this machine (``kernel_floor.py``);
 - a 50 x 50 stability map of 120 s cases (speed x WOB on config/paper_wob.yaml, from rest:
   2,500 cases, 300,000 simulated seconds) with the local pool of 2 processes and of 1,
   and with a Dask LocalCluster of 2 workers and of 1. Wall times are end to end (process or
@@ -25,24 +26,38 @@ from pathlib import Path
 from kernel_floor import floor  # bench/kernel_floor.py: the script directory is on sys.path
 
 from drill_sim_ros.physics import RigConfig
-from drill_sim_ros.physics.batch import case_metrics
+from drill_sim_ros.physics.batch import case_metrics, pair_metrics
 from drill_sim_ros.sweep.run import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _kernel(sim_seconds: float, repeats: int) -> dict:
-    cfg = RigConfig.from_params()
-    case_metrics(cfg, 1.0, 0.5)  # compile / load the cache
-    walls = []
+    """The paper case alone, two copies of it run as a pair, and it paired with the same
+    rig at 45 rad/s (whose bit sticks and slips at other instants), interleaved: real-time
+    factor per core (simulated seconds of all the cases over the wall time) and ns per
+    case-step, medians of ``repeats``."""
+    paper = RigConfig.from_params()
+    other = RigConfig.from_params({"drive.speed_setpoint": 45.0})
+    runs = {"one_case": lambda: case_metrics(paper, sim_seconds, 30.0),
+            "pair_of_paper_cases": lambda: pair_metrics((paper, paper), sim_seconds, 30.0),
+            "paper_with_45_rad_s": lambda: pair_metrics((paper, other), sim_seconds, 30.0)}
+    cases = {"one_case": 1, "pair_of_paper_cases": 2, "paper_with_45_rad_s": 2}
+    pair_metrics((paper, other), 1.0, 0.5)  # compile / load the caches
+    case_metrics(paper, 1.0, 0.5)
+    walls: dict[str, list[float]] = {name: [] for name in runs}
     for _ in range(repeats):
-        start = time.perf_counter()
-        case_metrics(cfg, sim_seconds, 30.0)
-        walls.append(time.perf_counter() - start)
-    wall = statistics.median(walls)
-    steps = sim_seconds * cfg.rate_hz
-    return {"median_x_real_time": sim_seconds / wall, "min_x_real_time": sim_seconds / max(walls),
-            "ns_per_step": wall / steps * 1e9, "sim_seconds": sim_seconds, "repeats": repeats}
+        for name, run in runs.items():
+            start = time.perf_counter()
+            run()
+            walls[name].append(time.perf_counter() - start)
+    out = {}
+    for name, times in walls.items():
+        wall, simulated = statistics.median(times), sim_seconds * cases[name]
+        out[name] = {"median_x_real_time": simulated / wall,
+                     "min_x_real_time": simulated / max(times),
+                     "ns_per_case_step": wall / (simulated * paper.rate_hz) * 1e9}
+    return {**out, "sim_seconds_per_case": sim_seconds, "repeats": repeats}
 
 
 def _map_file(tmp: Path, num: int) -> Path:

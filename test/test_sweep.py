@@ -13,6 +13,8 @@ from drill_sim_ros.cli import main
 from drill_sim_ros.physics import RigConfig
 from drill_sim_ros.physics.batch import case_metrics
 from drill_sim_ros.simulate import simulate
+from drill_sim_ros.sweep.cases import run_case, run_chunk
+from drill_sim_ros.sweep.spec import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "config" / "paper_table1.yaml"
@@ -86,6 +88,7 @@ def test_a_case_is_bit_identical_to_drill_sim_simulate(small):
 
 
 def test_two_workers_give_the_same_results(small, tmp_path):
+    """Chunks of one case run alone; the one worker before ran its cases in pairs."""
     path, out = small
     assert main(["sweep", str(path), "--out", str(tmp_path / "two"), "--workers", "2",
                  "--chunk-size", "1"]) == 0
@@ -128,6 +131,29 @@ def test_a_directory_with_another_sweep_is_refused(small, tmp_path, capsys):
     (stray / "notes.txt").write_text("mine")
     assert main(["sweep", str(other), "--out", str(stray)]) == 2
     assert "holds no sweep" in capsys.readouterr().err
+
+
+def test_a_chunk_in_pairs_gives_each_case_alone(tmp_path):
+    """Odd chunks, a failing case, and cases that cannot pair (another drive): run_chunk's
+    rows are run_case's, field by field."""
+    path = _write(tmp_path, f"""
+base: {PAPER}
+duration: 3.0
+window: 1.0
+initial: both
+axes:
+  friction.static_torque: [30000.0, 57950.0]
+  friction.coulomb_torque: [20000.0, 40000.0]
+  drive.mode: [ideal_speed, pi_speed]
+""")
+    sweep = load_sweep(path)
+    cases = sweep.cases()
+    for chunk in (cases, cases[:7], cases[3:8], cases[6:8]):
+        got, alone = run_chunk(sweep, chunk), [run_case(sweep, case) for case in chunk]
+        assert [r["error"] != "" for r in alone] == [
+            (c["friction.static_torque"], c["friction.coulomb_torque"]) == (30000.0, 40000.0)
+            for c in chunk]
+        assert [json.dumps(r) for r in got] == [json.dumps(r) for r in alone]
 
 
 def test_failing_cases_get_an_error_row(tmp_path):

@@ -4,7 +4,8 @@ A case runs from rest or from steady rotation for ``duration`` s and keeps only 
 the metrics window (the last ``window`` s, at most half the run) at ``record_rate`` Hz, the
 rows ``drill-sim simulate`` bases its summary on. Before the window the integrator writes
 no rows at all: ``RigModel.run`` with a stride longer than the run, one compiled call. The
-metrics are therefore bit-identical to a full run's.
+metrics are therefore bit-identical to a full run's. ``pair_metrics`` runs two cases
+of two inertias together (``RigModel.run_pair``), each bit-identical to it run alone.
 
 >>> m = case_metrics(RigConfig.from_params(), duration=20.0, window=5.0)
 >>> round(m["stick_slip_index"], 3), round(m["stick_fraction"], 3)
@@ -24,8 +25,9 @@ from .integrator import COLUMN
 from .metrics import summarize
 from .model import AXIAL_COLUMN, RigModel
 
-__all__ = ["INITIAL_CONDITIONS", "RECORD_RATE", "case_metrics", "drilling_metrics", "start",
-           "steady_state", "window_metrics", "window_rows", "window_samples"]
+__all__ = ["INITIAL_CONDITIONS", "RECORD_RATE", "case_metrics", "drilling_metrics",
+           "pair_metrics", "start", "steady_state", "window_metrics", "window_rows",
+           "window_samples"]
 
 #: Row rate of the metrics window, Hz (``drill-sim simulate``'s default record rate).
 RECORD_RATE = 100.0
@@ -73,16 +75,30 @@ def window_rows(model: RigModel, duration: float, window: float,
                 record_rate: float = RECORD_RATE) -> np.ndarray:
     """Run ``model`` (at t = 0) for ``duration`` s; the rows (OUTPUT_FIELDS) of the metrics
     window, the same rows a run recording every 1/``record_rate`` s ends with."""
-    every = round(model.config.rate_hz / record_rate)
-    total = round(duration * model.config.rate_hz)
+    return _window((model,), duration, window, record_rate)[0]
+
+
+def _window(models: tuple[RigModel, ...], duration: float, window: float,
+            record_rate: float) -> list[np.ndarray]:
+    """``window_rows`` of one model, or of two that ``pairs_with`` each other run together."""
+    config = models[0].config
+    every = round(config.rate_hz / record_rate)
+    total = round(duration * config.rate_hz)
     size = window_samples(duration, window, record_rate)
     first = total // every - size + 1  # index of the window's first row on the record grid
     if first <= 0:  # the window reaches back to the row at t = 0
-        rows = np.vstack([np.array([model.outputs()]), model.run(total, every=every)])
-        return rows[-size:]
+        starts = [np.array([model.outputs()]) for model in models]
+        return [np.vstack([start, rows])[-size:]
+                for start, rows in zip(starts, _run(models, total, every), strict=True)]
     quiet = first * every - 1
-    model.run(quiet, every=total + 1)  # no step number is a multiple: no rows
-    return model.run(total - quiet, every=every)
+    _run(models, quiet, total + 1)  # no step number is a multiple: no rows
+    return _run(models, total - quiet, every)
+
+
+def _run(models: tuple[RigModel, ...], n_steps: int, every: int) -> list[np.ndarray]:
+    if len(models) == 1:
+        return [models[0].run(n_steps, every=every)]
+    return list(models[0].run_pair(models[1], n_steps, every=every))
 
 
 def window_metrics(rows: np.ndarray) -> dict[str, float]:
@@ -122,3 +138,18 @@ def case_metrics(config: RigConfig, duration: float, window: float, initial: str
         rows = loop(model, duration)[:, : len(COLUMN)]
         rows = rows[-window_samples(duration, window, record_rate):]
     return window_metrics(rows)
+
+
+def pair_metrics(configs: tuple[RigConfig, RigConfig], duration: float, window: float,
+                 initials: tuple[str, str] = ("rest", "rest"),
+                 record_rate: float = RECORD_RATE) -> tuple[dict, dict]:
+    """``case_metrics`` of two cases without a controller, bit-identical to each alone. Two
+    cases of two inertias with the same drive model, rate and substeps run together
+    (``RigModel.run_pair``: about half the time per case); others one after the other."""
+    models = tuple(start(config, initial) for config, initial
+                   in zip(configs, initials, strict=True))
+    if not models[0].pairs_with(models[1]):
+        return tuple(window_metrics(window_rows(model, duration, window, record_rate))
+                     for model in models)
+    return tuple(window_metrics(rows) for rows in _window(models, duration, window,
+                                                          record_rate))

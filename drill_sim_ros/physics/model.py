@@ -34,6 +34,7 @@ from .integrator import (
     N_OUT,
     OUTPUT_FIELDS,
     advance,
+    advance_pair,
     bit_load,
     write_outputs,
 )
@@ -295,33 +296,77 @@ class RigModel:
         self._advance(n_steps, every, out)
         return out
 
+    def run_pair(self, other: RigModel, n_steps: int,
+                 every: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """``run`` of this model and ``other`` together (``integrator.advance_pair``): the
+        same rows and states as two ``run`` calls, in about half the time per model. Both
+        need ``pairs_with``; if either state stops being finite, both models still end
+        their steps (the faulty one at its last finite state) and StateError is raised."""
+        if not self.pairs_with(other):
+            raise ValueError("run_pair needs two models of two inertias without axial "
+                             "dynamics, with the same drive, rate, substeps and step count")
+        first = self.step_count + 1
+        count = (self.step_count + n_steps) // every - (first - 1) // every
+        outs = np.empty((count, self.width)), np.empty((count, other.width))
+        befores = self._before_advance(), other._before_advance()
+        modes = np.array([self._mode, other._mode])
+        advance_pair(self._x, other._x, modes, self._arrays, other._arrays, self._fr,
+                     other._fr, self._drive, self._ctl, other._ctl, self.dt, self.nsub,
+                     n_steps, every, self.step_count, *outs, self._work, other._work)
+        faults = [model._after_advance(before, n_steps, out, int(mode)) for model, before,
+                  out, mode in zip((self, other), befores, outs, modes, strict=True)]
+        for fault in faults:
+            if fault is not None:
+                raise StateError(fault)
+        return outs
+
+    def pairs_with(self, other: RigModel) -> bool:
+        """Whether ``run_pair`` can advance this model and ``other`` together."""
+        return (self.config.axial is None and other.config.axial is None
+                and self._n == other._n == 2 and self._drive == other._drive
+                and self.dt == other.dt and self.nsub == other.nsub
+                and self.step_count == other.step_count)
+
     def _advance(self, n_steps: int, every: int, out: np.ndarray) -> None:
         """Integrate; a non-finite state or output is never handed out: the state goes back
         to the last finite one and StateError says when it happened."""
-        if self.fault:
-            raise StateError(self.fault)
-        before = self._x.copy()
+        before = self._before_advance()
         if self.config.axial is None:
             mode = advance(self._x, self._mode, *self._arrays, self._fr, self._drive,
                            self._ctl, self.dt, self.nsub, n_steps, every, self.step_count,
                            out, self._work)
         else:
-            modes = self._modes.copy()
-            cp.advance_coupled(self._x, modes, *self._arrays, self._fr, self._drive,
+            mode = self._modes.copy()
+            cp.advance_coupled(self._x, mode, *self._arrays, self._fr, self._drive,
                                self._ctl, *self._axial_arrays, self._ax, self.dt, self.nsub,
                                n_steps, every, self.step_count, out, self._work)
+        fault = self._after_advance(before, n_steps, out, mode)
+        if fault is not None:
+            raise StateError(fault)
+
+    def _before_advance(self) -> np.ndarray:
+        """The state before integrating (StateError if the model has a fault)."""
+        if self.fault:
+            raise StateError(self.fault)
+        return self._x.copy()
+
+    def _after_advance(self, before: np.ndarray, n_steps: int, out: np.ndarray,
+                       mode: int | np.ndarray) -> str | None:
+        """Take the mode(s) and the step count after ``n_steps``, or if the state or a row
+        is not finite, go back to ``before`` and return the fault."""
         if not (np.isfinite(self._x).all() and np.isfinite(out).all()):
             self._x[:] = before
             self.fault = (f"the state stopped being finite between t = {self.time:.6g} s and "
                           f"{(self.step_count + n_steps) * self.dt:.6g} s; stepping stopped "
                           f"(reset or change a parameter)")
-            raise StateError(self.fault)
+            return self.fault
         if self.config.axial is None:
             self._mode = mode
         else:
-            self._modes[:] = modes
-            self._mode = int(modes[cp.TORSION])
+            self._modes[:] = mode
+            self._mode = int(mode[cp.TORSION])
         self.step_count += n_steps
+        return None
 
     def outputs(self) -> Outputs | DrillingOutputs:
         """Outputs at the current state without stepping."""
