@@ -25,8 +25,9 @@ was ~5 % faster at 50 inertias but tripled the compile time of each drive model'
 One case's step is latency-bound: each RK4 stage's bit speed goes through a division and
 the Stribeck exp into the next stage. ``advance_pair`` advances two two-inertia cases
 together with their stages interleaved, so that the core works on one while the other
-waits: 1.2-1.6x the cases per second on this machine (``bench/bench_sweep.py``), each case
-bit-identical to it run alone. ``drill-sim sweep`` runs its cases in such pairs.
+waits: 1.1-1.6x the cases per second on this machine (``bench/bench_sweep.py``; the most
+when the core is not shared), each case bit-identical to it run alone. ``drill-sim sweep``
+runs its cases in such pairs.
 """
 
 from __future__ import annotations
@@ -172,8 +173,8 @@ def _rhs_two(p0, p1, w0, w1, z, mode, j0, j1, k, c, g0, g1, fr, drive, ctl):
 
 
 #: ``_rhs_two`` inlined in numba's IR where it is called: about 1.3x the pair kernel's speed
-#: (the two cases' stages then interleave), but each call site adds ~4 s of compile time,
-#: so only the pair kernel uses it.
+#: (the two cases' stages then interleave). Only the pair kernel uses it: in the single-case
+#: loop it took the compile from about 15 s to 44 s per drive model for 4-8 % of speed.
 _rhs_two_inlined = njit(cache=True, _nrt=False, inline="always")(_rhs_two.py_func)
 
 
@@ -369,7 +370,7 @@ def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, ns
 def advance_pair(xa, xb, modes, chain_a, chain_b, fra, frb, drive, ctla, ctlb, dt, nsub,
                  nsteps, every, step0, outa, outb, worka, workb):
     """``advance`` of two cases of two inertias at once, each bit-identical to ``advance``
-    alone, in about half the time per case on a core whose step is latency-bound.
+    alone, in 0.65-0.9 of the time per case on this machine.
 
     The cases share the drive model, ``dt``, the substeps, the step count and the row
     stride; each has its own state, ``modes[k]`` (updated), chain (a tuple ``(inertia,

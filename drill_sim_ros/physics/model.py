@@ -299,7 +299,7 @@ class RigModel:
     def run_pair(self, other: RigModel, n_steps: int,
                  every: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """``run`` of this model and ``other`` together (``integrator.advance_pair``): the
-        same rows and states as two ``run`` calls, in about half the time per model. Both
+        same rows and states as two ``run`` calls, in 0.65-0.9 of their time. Both
         need ``pairs_with``; if either state stops being finite, both models still end
         their steps (the faulty one at its last finite state) and StateError is raised."""
         if not self.pairs_with(other):
