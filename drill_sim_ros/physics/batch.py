@@ -148,8 +148,6 @@ def pair_metrics(configs: tuple[RigConfig, RigConfig], duration: float, window: 
     (``RigModel.run_pair``: 0.65-0.9 of the time); others one after the other."""
     models = tuple(start(config, initial) for config, initial
                    in zip(configs, initials, strict=True))
-    if not models[0].pairs_with(models[1]):
-        return tuple(window_metrics(window_rows(model, duration, window, record_rate))
-                     for model in models)
-    return tuple(window_metrics(rows) for rows in _window(models, duration, window,
-                                                          record_rate))
+    groups = [models] if models[0].pairs_with(models[1]) else [(model,) for model in models]
+    return tuple(window_metrics(rows) for group in groups
+                 for rows in _window(group, duration, window, record_rate))
