@@ -111,3 +111,50 @@ def test_a_worker_killed_mid_sweep_loses_nothing(cluster, tmp_path):
     assert len(rows) == 61 and all(r[-1] == "" for r in rows[1:])
     assert main(["sweep", str(path), "--out", str(tmp_path / "local"), "--workers", "2"]) == 0
     assert rows == _rows(tmp_path / "local")
+
+
+def test_local_cluster_from_the_command_line_equals_the_local_pool(tmp_path):
+    """``--scheduler local`` in a process of its own (its workers are forked from it on
+    Linux, see LOCAL_CLUSTER_CONFIG): the same rows as the pool, a clean exit."""
+    path = _sweep(tmp_path, 6.0, 3)
+    run = subprocess.run([str(DASK.with_name("drill-sim")), "sweep", str(path), "--out",
+                          str(tmp_path / "dask"), "--scheduler", "local", "--workers", "2",
+                          "--chunk-size", "2"], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert "Traceback" not in run.stderr, run.stderr
+    assert main(["sweep", str(path), "--out", str(tmp_path / "local"), "--workers", "2"]) == 0
+    assert _rows(tmp_path / "dask") == _rows(tmp_path / "local")
+    meta = json.loads((tmp_path / "dask" / "sweep.json").read_text())
+    assert meta["engine"] == "dask local" and meta["workers"] == 2
+
+
+def test_ctrl_c_stops_a_local_cluster_cleanly_and_a_rerun_completes(tmp_path):
+    """Ctrl-C reaches the whole process group (the command and its Dask workers): one line,
+    exit 130, finished cases kept, no worker traceback; the same command completes it."""
+    path = _sweep(tmp_path, 60.0, 200)  # 800 cases
+    out = tmp_path / "dask"
+    command = [str(DASK.with_name("drill-sim")), "sweep", str(path), "--out", str(out),
+               "--scheduler", "local", "--workers", "2", "--chunk-size", "2"]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not ((out / "results.csv").is_file()
+                   and len((out / "results.csv").read_text().splitlines()) > 5):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+            time.sleep(0.02)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert err.splitlines() == [f"drill-sim: interrupted; finished cases are in '{out}', "
+                                f"the same command continues"], err
+    kept = len(_rows(out)) - 1
+    assert 5 <= kept < 800
+    again = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    rows = _rows(out)
+    assert len(rows) == 801 and all(r[-1] == "" for r in rows[1:])

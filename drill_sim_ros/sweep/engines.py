@@ -9,14 +9,15 @@ import concurrent.futures as cf
 import logging
 import multiprocessing
 import signal
+import sys
 from collections.abc import Iterator
 from typing import Any
 
 from .cases import run_chunk
 from .spec import Sweep, SweepError
 
-__all__ = ["QUIET_LOCAL_CLUSTER", "EngineLostError", "dask_client", "dask_engine", "local_pool",
-           "require_dask"]
+__all__ = ["LOCAL_CLUSTER_CONFIG", "EngineLostError", "dask_client", "dask_engine", "dask_setup",
+           "local_pool", "require_dask"]
 
 Rows = list[dict[str, Any]]
 
@@ -46,18 +47,33 @@ def local_pool(sweep: Sweep, chunks: list[list[dict]], workers: int) -> Iterator
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-#: Dask's monitors feed its dashboard, which the sweep's LocalCluster does not start. At
-#: their defaults (each server's event-loop tick every 20 ms, system monitors every 0.5 s,
-#: each nanny's memory check every 0.1 s, each worker sampling its task's stack every 10 ms)
-#: the scheduler's thread used 1.1-1.8 s of CPU in a 900-case map on 2 cores (0.3-0.5 s
-#: with these), time taken from the cases. Set for the LocalCluster only; a cluster given by
-#: address keeps its own configuration.
-QUIET_LOCAL_CLUSTER = {
+#: Dask settings for the sweep's own LocalCluster (a cluster given by address keeps its own).
+#: - Dask's monitors feed its dashboard, which this cluster does not start. At their defaults
+#:   (each server's event-loop tick every 20 ms, system monitors every 0.5 s, each nanny's
+#:   memory check every 0.1 s, each worker sampling its task's stack every 10 ms) the
+#:   scheduler's thread used 1.1-1.8 s of CPU in a 900-case map on 2 cores (0.3-0.5 s with
+#:   these), time taken from the cases.
+#: - The workers run :func:`dask_setup` (Dask's preload hook) as they start.
+#: - On Linux each nanny forks its worker from this process, which has already imported Dask
+#:   and this package: the cluster started in 0.2-0.3 s instead of 1.3-1.4 s, the workers'
+#:   first chunk skipped a 0.6 s import and closing took 0.04 s instead of 0.3-0.4 s. (Dask's
+#:   default, spawn, starts a fresh interpreter per worker; fork is unsafe on macOS.)
+LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "2s",
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.worker.profile.enabled": False,
+    "distributed.worker.preload": [__name__],
 }
+if sys.platform.startswith("linux"):
+    LOCAL_CLUSTER_CONFIG["distributed.worker.multiprocessing-method"] = "fork"
+
+
+def dask_setup(worker: Any) -> None:
+    """Dask preload hook, in each LocalCluster worker as it starts: Ctrl-C is for the parent,
+    as in the pool (the terminal sends it to the workers too; they would die with a
+    traceback each while the parent closes the cluster in order)."""
+    _ignore_sigint()
 
 
 def require_dask():
@@ -77,7 +93,7 @@ def dask_client(scheduler: str, workers: int):
     if scheduler == "local":
         import dask
 
-        with dask.config.set(QUIET_LOCAL_CLUSTER):  # read as the servers start
+        with dask.config.set(LOCAL_CLUSTER_CONFIG):  # read as the servers start
             cluster = distributed.LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                 dashboard_address=None, silence_logs=logging.ERROR)
