@@ -8,8 +8,10 @@
   beside it the floor under one case's step on this machine (``kernel_floor.py``);
 - a 50 x 50 stability map of 120 s cases (speed x WOB on config/paper_wob.yaml, from rest:
   2,500 cases, 300,000 simulated seconds) with the local pool of 2 processes and of 1,
-  and with a Dask LocalCluster of 2 workers and of 1. Wall times are end to end (process or
-  cluster start-up, results, map), medians of interleaved repeats.
+  and with a Dask LocalCluster of 2 workers and of 1. Wall times are end to end:
+  ``drill-sim sweep`` as a process of its own, as a user runs it (interpreter start, imports,
+  the pool's or the cluster's start-up, results, map), medians of interleaved repeats; the
+  run phase is ``sweep.json``'s ``wall_time_s``.
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ import json
 import os
 import platform
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -78,6 +82,26 @@ ENGINES = {"pool_2": {"workers": 2}, "dask_2": {"workers": 2, "scheduler": "loca
            "pool_1": {"workers": 1}, "dask_1": {"workers": 1, "scheduler": "local"}}
 
 
+def _drill_sim() -> list[str]:
+    exe = Path(sys.executable).with_name("drill-sim")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "drill_sim_ros.cli"]
+
+
+def _sweep_process(path: Path, out: Path, workers: int, scheduler: str | None = None
+                   ) -> tuple[float, dict]:
+    """``drill-sim sweep`` in a process of its own: (wall time in s, its sweep.json)."""
+    command = [*_drill_sim(), "sweep", str(path), "--out", str(out), "--workers", str(workers)]
+    if scheduler is not None:
+        command += ["--scheduler", scheduler]
+    start = time.perf_counter()
+    run = subprocess.run(command, capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    if run.returncode != 0:
+        raise RuntimeError(f"{' '.join(command[-6:])}: exit {run.returncode}: "
+                           f"{run.stderr.strip()[-500:]}")
+    return wall, json.loads((out / "sweep.json").read_text())
+
+
 def _sweeps(path: Path, repeats: int) -> dict:
     """Each engine ``repeats`` times, interleaved (so that a busy spell of the machine does
     not fall on one engine only)."""
@@ -85,10 +109,9 @@ def _sweeps(path: Path, repeats: int) -> dict:
     for _ in range(repeats):
         for name, engine in ENGINES.items():
             with tempfile.TemporaryDirectory() as tmp:
-                start = time.perf_counter()
-                outcome = run_sweep(path, Path(tmp) / "out", **engine)
-                runs[name].append((time.perf_counter() - start, outcome.meta["wall_time_s"]))
-    cases = outcome.meta["cases"]
+                wall, meta = _sweep_process(path, Path(tmp) / "out", **engine)
+                runs[name].append((wall, meta["wall_time_s"]))
+    cases = meta["cases"]
     out = {}
     for name, pairs in runs.items():
         wall = statistics.median(w for w, _ in pairs)
