@@ -156,6 +156,36 @@ axes:
         assert [json.dumps(r) for r in got] == [json.dumps(r) for r in alone]
 
 
+def test_a_chunk_pairs_cases_of_the_same_drive_when_drives_alternate(tmp_path, monkeypatch):
+    """With drive.mode as the last (fastest) axis, neighbours have different drives; the
+    chunk still runs every case in a pair with one of its own drive."""
+    from drill_sim_ros.sweep import cases as cases_module
+
+    path = _write(tmp_path, f"""
+base: {PAPER}
+duration: 2.0
+window: 1.0
+initial: rest
+axes:
+  drive.speed_setpoint: [20.0, 30.0, 40.0, 50.0]
+  drive.mode: [ideal_speed, pi_speed]
+""")
+    sweep = load_sweep(path)
+    pairs = []
+    real = cases_module.pair_metrics
+
+    def recording(configs, *args, **kwargs):
+        pairs.append(tuple(c.values["drive.mode"] for c in configs))
+        return real(configs, *args, **kwargs)
+
+    monkeypatch.setattr(cases_module, "pair_metrics", recording)
+    chunk = sweep.cases()
+    assert [c["drive.mode"] for c in chunk[:2]] == ["ideal_speed", "pi_speed"]
+    got = run_chunk(sweep, chunk)
+    assert sorted(pairs) == [("ideal_speed",) * 2] * 2 + [("pi_speed",) * 2] * 2
+    assert [json.dumps(r) for r in got] == [json.dumps(run_case(sweep, c)) for c in chunk]
+
+
 def test_failing_cases_get_an_error_row(tmp_path):
     path = _write(tmp_path, f"""
 base: {PAPER}

@@ -45,7 +45,8 @@ def run_case(sweep: Sweep, case: dict[str, Any]) -> dict[str, Any]:
 
 def run_chunk(sweep: Sweep, cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Result rows of a chunk of cases, in order. Cases without a controller run two at a
-    time (``physics.batch.pair_metrics``: the same metrics as one at a time)."""
+    time (``physics.batch.pair_metrics``: the same metrics as one at a time), each with the
+    next one of the same drive, rate and chain."""
     rows: list[dict[str, Any]] = [{}] * len(cases)
     batch = []  # (index, config) of the cases without a controller
     for i, case in enumerate(cases):
@@ -58,6 +59,7 @@ def run_chunk(sweep: Sweep, cases: list[dict[str, Any]]) -> list[dict[str, Any]]
             batch.append((i, config))
         else:
             rows[i] = _alone(sweep, case, config, loop)
+    batch.sort(key=lambda item: _pair_key(item[1]))  # stable: neighbours that can pair
     if len(batch) % 2:
         i, config = batch.pop()
         rows[i] = _alone(sweep, cases[i], config, None)
@@ -71,6 +73,14 @@ def run_chunk(sweep: Sweep, cases: list[dict[str, Any]]) -> list[dict[str, Any]]
             continue
         rows[i], rows[j] = _row(sweep, cases[i], metrics[0]), _row(sweep, cases[j], metrics[1])
     return rows
+
+
+def _pair_key(config: RigConfig) -> tuple:
+    """What decides whether two cases pair (``RigModel.pairs_with``) and is known from the
+    configuration: axial dynamics, the number of inertias, the drive model and the rate (a
+    sweep over ``drive.mode`` alternates drives from one case to the next)."""
+    return (config.axial is not None, len(config.chain.inertia), config.values["drive.mode"],
+            config.rate_hz)
 
 
 def _alone(sweep: Sweep, case: dict[str, Any], config: RigConfig,
