@@ -141,7 +141,9 @@ def test_ctrl_c_stops_a_local_cluster_cleanly_and_a_rerun_completes(tmp_path):
         deadline = time.monotonic() + 120
         while not ((out / "results.csv").is_file()
                    and len((out / "results.csv").read_text().splitlines()) > 5):
-            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+            if proc.poll() is not None:
+                pytest.fail(f"exited {proc.returncode} before any rows: {proc.stderr.read()}")
+            assert time.monotonic() < deadline, "fewer than 5 rows after 120 s"
             time.sleep(0.02)
         os.killpg(proc.pid, signal.SIGINT)
         _, err = proc.communicate(timeout=60)
