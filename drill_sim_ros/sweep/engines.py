@@ -69,6 +69,14 @@ if sys.platform.startswith("linux"):
     LOCAL_CLUSTER_CONFIG["distributed.worker.multiprocessing-method"] = "fork"
 
 
+#: Log level of Dask's own log lines in the LocalCluster (scheduler, nannies and workers):
+#: above CRITICAL, so none. Its failures reach the user as the command's one-line errors
+#: (EngineLostError) or a case's error row; what Dask logs is its close racing itself after
+#: Ctrl-C ("Closed comm ... while trying to write", "Failed to communicate with scheduler
+#: during heartbeat", each with a traceback).
+_SILENT = logging.CRITICAL + 1
+
+
 def dask_setup(worker: Any) -> None:
     """Dask preload hook, in each LocalCluster worker as it starts: Ctrl-C is for the parent,
     as in the pool (the terminal sends it to the workers too; they would die with a
@@ -96,7 +104,7 @@ def dask_client(scheduler: str, workers: int):
         with dask.config.set(LOCAL_CLUSTER_CONFIG):  # read as the servers start
             cluster = distributed.LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                dashboard_address=None, silence_logs=logging.ERROR)
+                dashboard_address=None, silence_logs=_SILENT)
         return distributed.Client(cluster), cluster
     try:
         return distributed.Client(scheduler, timeout=10), None

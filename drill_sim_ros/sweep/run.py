@@ -74,9 +74,9 @@ def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
     bar = _bar(sweep.size, len(store.done), progress)
     lost = None
     start = time.perf_counter()
+    results = (local_pool(sweep, chunks, workers) if client is None
+               else dask_engine(sweep, chunks, client))
     try:
-        results = (local_pool(sweep, chunks, workers) if client is None
-                   else dask_engine(sweep, chunks, client))
         for rows in results:
             store.add(rows)
             if bar is not None:
@@ -84,6 +84,10 @@ def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
     except EngineLostError as exc:
         lost = str(exc)
     finally:
+        # The engine's own clean-up (cancel what is left, shut the pool down) now, while
+        # the client is open, even if Ctrl-C came between two chunks: not when the
+        # generator is collected after _close.
+        results.close()
         wall = time.perf_counter() - start
         if bar is not None:
             bar.close()
