@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from numba import njit
 
 from .errors import ConfigError
+from .exponential import exp
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -32,7 +33,7 @@ def stribeck_magnitude(speed: float, static: float, coulomb: float, ws: float,
         ratio = ratio ** sigma
     if ratio > flat:  # False for NaN: a non-finite speed still gives NaN
         return coulomb
-    return coulomb + (static - coulomb) * math.exp(-ratio)
+    return coulomb + (static - coulomb) * exp(-ratio)
 
 
 def flat_ratio(static: float, coulomb: float) -> float:

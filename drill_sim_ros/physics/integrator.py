@@ -27,7 +27,10 @@ the Stribeck exp into the next stage. ``advance_pair`` advances two two-inertia 
 together with their stages interleaved, so that the core works on one while the other
 waits: 1.1-1.6x the cases per second on this machine (``bench/bench_sweep.py``; the most
 when the core is not shared), each case bit-identical to it run alone. ``drill-sim sweep``
-runs its cases in such pairs.
+runs its cases in such pairs. The exp is compiled in (``exponential.exp``, the C library's
+bits without its call), and the pair's loop is compiled a second time for cases whose
+Stribeck ws and sigma are 1 (``_with_unit_stribeck``): together about 1.3x the pair's
+speed when the core is shared with another tenant, little when it is not.
 """
 
 from __future__ import annotations
@@ -376,8 +379,14 @@ def advance_pair(xa, xb, modes, chain_a, chain_b, fra, frb, drive, ctla, ctlb, d
     stride; each has its own state, ``modes[k]`` (updated), chain (a tuple ``(inertia,
     stiffness, damping, ground)``), friction, commands, rows and work rows.
     """
-    _PAIR_LOOPS[drive](xa, xb, modes, chain_a, chain_b, fra, frb, ctla, ctlb, dt, nsub,
-                       nsteps, every, step0, outa, outb, worka, workb)
+    unit = int(_unit_stribeck(fra) and _unit_stribeck(frb))
+    _PAIR_LOOPS[drive][unit](xa, xb, modes, chain_a, chain_b, fra, frb, ctla, ctlb, dt, nsub,
+                             nsteps, every, step0, outa, outb, worka, workb)
+
+
+def _unit_stribeck(fr) -> bool:
+    """Whether the friction's ws and sigma are 1: (w/ws)^sigma is then w itself."""
+    return bool(fr[F_WS] == 1.0 and fr[F_SIGMA] == 1.0)
 
 
 def _step_loop(drive: int):
@@ -391,18 +400,34 @@ def _step_loop(drive: int):
     return loop
 
 
-def _pair_loop(drive: int):
-    """``_step_loop`` for two cases of two inertias (``advance_pair``)."""
+def _pair_loop(drive: int, friction):
+    """``_step_loop`` for two cases of two inertias (``advance_pair``); ``friction`` is
+    ``_as_given``, or ``_with_unit_stribeck`` for two cases whose ws and sigma are 1."""
     @njit(cache=True, _nrt=False)
     def loop(xa, xb, modes, chain_a, chain_b, fra, frb, ctla, ctlb, dt, nsub, nsteps, every,
              step0, outa, outb, worka, workb):
-        _advance_pair(xa, xb, modes, chain_a, chain_b, fra, frb, drive, ctla, ctlb, dt,
-                      nsub, nsteps, every, step0, outa, outb, worka, workb)
+        _advance_pair(xa, xb, modes, chain_a, chain_b, friction(fra), friction(frb), drive,
+                      ctla, ctlb, dt, nsub, nsteps, every, step0, outa, outb, worka, workb)
     return loop
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def _as_given(fr):
+    """The friction vector itself."""
+    return fr
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _with_unit_stribeck(fr):
+    """The friction vector with ws and sigma as the constants 1.0 (a tuple): compiled in, the
+    Stribeck curve's division by ws and its power call (and the register spills around
+    that call) fold away, with the same bits, since w/1.0 and w^1.0 are w."""
+    return fr[F_STATIC], fr[F_COULOMB], 1.0, 1.0, fr[F_FLAT]
+
+
 _STEP_LOOPS = tuple(_step_loop(code) for code in range(len(DRIVE_MODES)))
-_PAIR_LOOPS = tuple(_pair_loop(code) for code in range(len(DRIVE_MODES)))
+_PAIR_LOOPS = tuple((_pair_loop(code, _as_given), _pair_loop(code, _with_unit_stribeck))
+                    for code in range(len(DRIVE_MODES)))
 
 
 @njit(cache=True, _nrt=False, inline="always")
