@@ -400,21 +400,18 @@ def _step_loop(drive: int):
     return loop
 
 
-def _pair_loop(drive: int, friction):
-    """``_step_loop`` for two cases of two inertias (``advance_pair``); ``friction`` is
-    ``_as_given``, or ``_with_unit_stribeck`` for two cases whose ws and sigma are 1."""
+def _pair_loop(drive: int, unit: int):
+    """``_step_loop`` for two cases of two inertias (``advance_pair``); ``unit``: both have
+    ws = sigma = 1, compiled in (``_with_unit_stribeck``). The closure holds only ints, so
+    that numba's disk cache finds the loop again in the next process."""
     @njit(cache=True, _nrt=False)
     def loop(xa, xb, modes, chain_a, chain_b, fra, frb, ctla, ctlb, dt, nsub, nsteps, every,
              step0, outa, outb, worka, workb):
-        _advance_pair(xa, xb, modes, chain_a, chain_b, friction(fra), friction(frb), drive,
-                      ctla, ctlb, dt, nsub, nsteps, every, step0, outa, outb, worka, workb)
+        fa = _with_unit_stribeck(fra) if unit else fra  # the branch is pruned at compile time
+        fb = _with_unit_stribeck(frb) if unit else frb
+        _advance_pair(xa, xb, modes, chain_a, chain_b, fa, fb, drive, ctla, ctlb, dt, nsub,
+                      nsteps, every, step0, outa, outb, worka, workb)
     return loop
-
-
-@njit(cache=True, _nrt=False, inline="always")
-def _as_given(fr):
-    """The friction vector itself."""
-    return fr
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -426,7 +423,7 @@ def _with_unit_stribeck(fr):
 
 
 _STEP_LOOPS = tuple(_step_loop(code) for code in range(len(DRIVE_MODES)))
-_PAIR_LOOPS = tuple((_pair_loop(code, _as_given), _pair_loop(code, _with_unit_stribeck))
+_PAIR_LOOPS = tuple((_pair_loop(code, 0), _pair_loop(code, 1))
                     for code in range(len(DRIVE_MODES)))
 
 

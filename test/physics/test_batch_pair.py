@@ -1,7 +1,10 @@
 """Two cases advanced together (``RigModel.run_pair``, ``batch.pair_metrics``) give exactly
 the rows, states and metrics of each case run alone."""
 
+import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -98,3 +101,26 @@ def test_a_state_that_stops_being_finite_faults_only_its_own_model():
     alone.run(500)  # the healthy model went on as if alone
     assert good.fault == "" and good.step_count == 1000
     assert np.array_equal(good.state, alone.state)
+
+
+_CACHE_PROBE = """
+import json
+from drill_sim_ros.physics import RigConfig, integrator
+from drill_sim_ros.physics.batch import pair_metrics
+for values in ({}, {"friction.stribeck_speed": 2.0}):
+    config = RigConfig.from_params(values)
+    pair_metrics((config, config), 0.2, 0.1)
+print(json.dumps([sum(loop.stats.cache_hits.values()) for loop in integrator._PAIR_LOOPS[0]]))
+"""
+
+
+def test_a_second_process_finds_the_pair_loops_in_numba_s_disk_cache():
+    """Each ``drill-sim sweep`` worker is a new process: if the loops' cache key changed from
+    one process to the next (a compiled function held in the closure did), each would spend
+    about 40 s compiling them again."""
+    hits = []
+    for _ in range(2):
+        done = subprocess.run([sys.executable, "-c", _CACHE_PROBE], capture_output=True,
+                              text=True, timeout=600, check=True)
+        hits.append(json.loads(done.stdout.strip().splitlines()[-1]))
+    assert hits[1] == [1, 1], hits  # the general and the ws = sigma = 1 loop, both loaded
