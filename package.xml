@@ -20,7 +20,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-zstandard</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <!-- numba, mcap and foxglove-sdk: install them with pip (README, "Installing"). -->
+  <!-- numba (and its llvmlite), mcap and foxglove-sdk: install them with pip (README, "Installing"). -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-scipy</test_depend>
