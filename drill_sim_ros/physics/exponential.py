@@ -4,7 +4,7 @@ The Stribeck friction of eq. (5) takes one e^x per RK4 stage while the bit slips
 Called from the library, each is a function call, across which the compiled step keeps none
 of its floating-point values in registers (the x86-64 calling convention saves none of
 them). This one is compiled code that LLVM inlines into the step; with
-``integrator._with_unit_stribeck`` the pair of paper cases runs in 0.60-0.78 of the time
+``integrator._with_unit_stribeck`` the pair of paper cases runs in 0.64-0.78 of the time
 when the core is shared with another tenant (and about the same time when it is not).
 
 The method is Tang's table-driven one (P. T. P. Tang, "Table-driven implementation of the
