@@ -5,7 +5,8 @@
 Run it inside the network namespace wrapper (``make bench`` does): ``tools/isolated``.
 
 1. Float64 throughput from another process, reliable QoS: for each rate, a publisher process
-   sends ``rate x seconds`` messages paced at that rate; the installed ``recorder`` records
+   sends ``rate x seconds`` messages paced at that rate (as CDR bytes, ``bag.cdr``, so that
+   rclpy's serialization does not limit the publisher); the installed ``recorder`` records
    them; zero loss means the bag holds every message. Reports, per compression (zstd, none),
    messages/s achieved, loss, the recorder's CPU % (of one core) while recording, bytes per
    message on disk, and the recorder's peak RSS.
@@ -45,6 +46,7 @@ PUBLISHER = textwrap.dedent(
     from rclpy.duration import Duration
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from std_msgs.msg import Float64
+    from drill_sim_ros.bag.cdr import encode_float64
     count, rate = int(sys.argv[1]), float(sys.argv[2])
     rclpy.init()
     node = rclpy.create_node("bench_publisher")
@@ -56,11 +58,10 @@ PUBLISHER = textwrap.dedent(
             sys.exit("no subscriber")
         time.sleep(0.01)
     time.sleep(1.0)
-    msg = Float64()
+    publish = pub.publish
     t0 = time.monotonic()
     for i in range(count):
-        msg.data = float(i)
-        pub.publish(msg)
+        publish(encode_float64(float(i)))  # CDR bytes: no rclpy serialization in the loop
         if i % 50 == 0:
             wait = t0 + i / rate - time.monotonic()
             if wait > 0:
