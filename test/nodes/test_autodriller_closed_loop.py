@@ -1,6 +1,7 @@
 """The auto-driller over topics: the ``rig`` (config/drilling_vertical.yaml, faster than real
-time, publishing /clock) and the ``controller`` (``hoist_mode: autodriller`` beside
-``mode: constant``, on sim time) in separate processes. From 1 m off bottom the block
+time, publishing /clock: in real time until the monitor and the controller are connected,
+then 20x) and the ``controller`` (``hoist_mode: autodriller`` beside ``mode: constant``, on
+sim time) in separate processes. From 1 m off bottom the block
 lowers, the bit tags bottom, WOB builds to the setpoint and holds it within 2 %, and the bit
 drills more than 5 m."""
 
@@ -22,14 +23,14 @@ def test_autodriller_tags_bottom_holds_wob_and_drills_5_m():
                     "-p", "hoist_mode:=autodriller", "-p", f"wob_setpoint:={SETPOINT}",
                     "-p", "control_rate_hz:=10.0")]
     procs.append(_start("drill_sim_ros.nodes.rig", "-r", "__node:=rig", "--params-file",
-                        str(PRESET), "-p", f"real_time_factor:={RTF}",
+                        str(PRESET), "-p", "real_time_factor:=1.0",
                         "-p", "publish_rate_hz:=10.0"))
 
     def sample(msg):
         assert list(msg.name) == ["top_drive", "bit", "block", "bit_axial"]
         return msg.position[2], msg.position[3], msg.effort[3]  # block, bit depth, WOB
 
-    samples = watch(procs, sample, DURATION, WALL_LIMIT)
+    samples = watch(procs, sample, DURATION, WALL_LIMIT, speed_up=(RTF, "cmd_block_speed"))
     a = np.array(samples)
     a = a[np.argsort(a[:, 0], kind="stable")]
     t, block, bit, wob = a[:, 0], a[:, 1], a[:, 2], a[:, 3]

@@ -12,7 +12,10 @@ import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
 from drill_sim_ros.physics.metrics import stick_fraction, stick_slip_index
 
@@ -53,19 +56,25 @@ def run_closed_loop(mode, **params):
                           WALL_LIMIT))
 
 
-def watch(procs, sample, duration, wall_limit):
+def watch(procs, sample, duration, wall_limit, speed_up=None):
     """Follow ``joint_states`` until its sim time reaches ``duration`` s (or ``wall_limit``
     s pass; a process that dies fails the test), stop ``procs``; (sim time, *sample(msg))
-    rows."""
+    rows. With ``speed_up = (factor, topic)`` the rig is started slow and, once this monitor
+    has the rig's joint_states and a Float64 on ``topic`` (the controller is running), its
+    ``real_time_factor`` is set to ``factor``: however long discovery takes, the monitor
+    sees the run from its first seconds."""
     context = Context()
     rclpy.init(context=context)
     node = rclpy.create_node("closed_loop_monitor", context=context)
-    samples = []
+    samples, commands, speeding = [], [], None
 
     def on_joint_state(msg):
         samples.append((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, *sample(msg)))
 
     node.create_subscription(JointState, "joint_states", on_joint_state, 1000)
+    if speed_up is not None:
+        node.create_subscription(Float64, speed_up[1], commands.append, 10)
+        rig_parameters = AsyncParameterClient(node, "rig")
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     deadline = time.monotonic() + wall_limit
@@ -74,6 +83,11 @@ def watch(procs, sample, duration, wall_limit):
             executor.spin_once(timeout_sec=0.05)
             for p in procs:
                 assert p.poll() is None, p.stderr.read().decode()[-2000:]
+            if speeding is None and speed_up is not None and samples and commands:
+                speeding = rig_parameters.set_parameters(
+                    [Parameter("real_time_factor", value=speed_up[0])])
+            if speeding is not None and speeding.done():
+                assert speeding.result().results[0].successful, speeding.result()
     finally:
         executor.shutdown()
         node.destroy_node()
