@@ -31,6 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _factor(make, sim_seconds: float, repeats: int) -> dict:
+    make().run(1)  # untimed: loads (or compiles) the kernel, so every repeat is a run's speed
     factors = []
     for _ in range(repeats):
         model = make()
