@@ -16,6 +16,10 @@ Run it inside ``tools/isolated`` (``make bench`` does). The rig runs as its own 
   window; the worst and the median window are reported); the receive-side jitter is shown
   too. CPU is the rig process's user+system time over wall time, % of one core. RSS is
   sampled every 10 s.
+- ``wake_floor``: for scale, a bare Python loop waking every 1 ms to absolute deadlines on
+  the rig's scheduler (SCHED_FIFO at the rig's priority when the OS allows it, alone, as
+  long as ``--realtime-seconds``): how late this host wakes a thread before any ROS or
+  physics, against the rig's ``in_rig_worst_lateness_ms``.
 - ``as_fast_as_possible``: real_time_factor 0 with 100 Hz output, with and without a /clock
   follower subscribed: x real time from the rig's sim time over wall time.
 - ``lockstep``: lockstep rig (1 kHz steps, 100 Hz publish: 10 steps per control step); this
@@ -56,6 +60,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from drill_sim_ros.nodes.main import make_executor
+from drill_sim_ros.nodes.rig import RT_PRIORITY
 
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 QOS = QoSProfile(depth=1000)
@@ -240,6 +245,39 @@ def bench_real_time(rt_seconds: float, mem_seconds: float) -> dict:
         "cpu_under_50_percent": first["rig_cpu_percent_of_one_core"] < 50.0,
     }
     return out
+
+
+WAKE_FLOOR = """
+import json, os, sys, time
+seconds, priority = float(sys.argv[1]), int(sys.argv[2])
+scheduler = "SCHED_OTHER"
+if priority > 0:
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        scheduler = f"SCHED_FIFO {priority}"
+    except (AttributeError, OSError):
+        pass
+n, t0, late = int(seconds * 1000), time.monotonic(), []
+for i in range(1, n + 1):
+    due = t0 + i * 1e-3
+    wait = due - time.monotonic()
+    if wait > 0:
+        time.sleep(wait)
+    late.append(time.monotonic() - due)
+late.sort()
+print(json.dumps({"scheduler": scheduler, "ticks": n, "worst_lateness_ms": late[-1] * 1e3,
+                  "lateness_p99_ms": late[int(0.99 * n)] * 1e3,
+                  "late_over_1ms": sum(x > 1e-3 for x in late),
+                  "late_over_2ms": sum(x > 2e-3 for x in late)}))
+"""
+
+
+def bench_wake_floor(seconds: float) -> dict:
+    """``WAKE_FLOOR`` in a process of its own at the rig's real-time priority."""
+    out = subprocess.run([sys.executable, "-c", WAKE_FLOOR, str(seconds), str(RT_PRIORITY)],
+                         capture_output=True, text=True, check=True, timeout=seconds + 60)
+    return {k: round(v, 4) if isinstance(v, float) else v
+            for k, v in json.loads(out.stdout).items()}
 
 
 def bench_fast(seconds: float, follow_clock: bool) -> dict:
@@ -501,6 +539,7 @@ def main() -> int:
                     "load_average_at_start": [round(x, 2) for x in os.getloadavg()]},
         "quick": q,
         "real_time": guarded(bench_real_time, rt, mem),
+        "wake_floor": guarded(bench_wake_floor, rt),
         "as_fast_as_possible": {"no_subscribers": guarded(bench_fast, fast, False),
                                 "with_clock_follower": guarded(bench_fast, fast, True)},
         # the two executors side by side in the same run
