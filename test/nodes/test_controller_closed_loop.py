@@ -83,7 +83,8 @@ def watch(procs, sample, duration, wall_limit, speed_up=None):
             executor.spin_once(timeout_sec=0.05)
             for p in procs:
                 assert p.poll() is None, p.stderr.read().decode()[-2000:]
-            if speeding is None and speed_up is not None and samples and commands:
+            if (speeding is None and speed_up is not None and samples and commands
+                    and rig_parameters.services_are_ready()):  # a request sent before is lost
                 speeding = rig_parameters.set_parameters(
                     [Parameter("real_time_factor", value=speed_up[0])])
             if speeding is not None and speeding.done():
