@@ -95,7 +95,8 @@ def watch(procs, sample, duration, wall_limit, speed_up=None):
         rclpy.try_shutdown(context=context)
         _stop(procs)
     assert samples and samples[-1][0] >= duration, f"the run did not reach {duration:g} s"
-    assert [p.returncode for p in procs] == [0] * len(procs)
+    assert [p.returncode for p in procs] == [0] * len(procs), [
+        (p.args[2], p.returncode, p.stderr.read().decode()[-2000:]) for p in procs]
     return samples
 
 
