@@ -18,7 +18,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eigvalsh_tridiagonal
 
 from .errors import ConfigError
 
@@ -131,6 +130,8 @@ def pencil_rate_bound(mass: np.ndarray, stiffness: tuple[np.ndarray, np.ndarray]
     largest eigenvalues of the symmetric M^-1/2 K M^-1/2 and M^-1/2 C M^-1/2 (LAPACK's
     bisection, O(N)). For a lightly damped chain it exceeds the exact rate by the damping's
     small share; inf if anything is not finite."""
+    from scipy.linalg import eigvalsh_tridiagonal  # here: its import is 0.2 s of every start
+
     mass = np.asarray(mass, dtype=float)
     root = np.sqrt(mass)
     bounds = []

@@ -243,14 +243,26 @@ def _rk4_two_pair(xa, xb, h, ma, mb, chain_a, chain_b, fra, frb, drive, ctla, ct
     _combine_two(sb, ab, bb, cb, db, h6, outb)
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def _substep(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, out):
-    """One RK4 step of length ``h`` from ``x`` into ``out``: the register kernel for two
-    inertias (the paper's model), the array kernel for more."""
-    if inertia.shape[0] == 2:
-        _rk4_two(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, out)
-    else:
-        _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, out)
+def _substep_kernel(rk4_two):
+    """The RK4 substep on ``rk4_two`` (a ``_rk4_two``) for two inertias."""
+    @njit(cache=True, _nrt=False, inline="always")
+    def substep(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, stages, out):
+        """One RK4 step of length ``h`` from ``x`` into ``out``: the register kernel for
+        two inertias (the paper's model) when ``stages`` is None, else the array kernel on
+        those work rows. The choice is made by type when numba compiles the caller, which
+        prunes the other branch: a two-inertia loop never compiles the array kernel."""
+        if stages is None:
+            rk4_two(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, out)
+        else:
+            _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, stages, out)
+    return substep
+
+
+#: The step loop's substep, the RK4 step inlined into it: the path of every step.
+_substep = _substep_kernel(_rk4_two)
+#: The event location's substep (``_locate``, ``_substep_events``), rare and not timed: a
+#: call to one compiled RK4 step, in place of two more inlined copies to compile.
+_event_substep = _substep_kernel(njit(cache=True, _nrt=False)(_rk4_two.py_func))
 
 
 @njit(cache=True, _nrt=False)
@@ -286,7 +298,7 @@ def _next_mode(x, mode, stiffness, damping, n, static):
 
 
 @njit(cache=True, _nrt=False)
-def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work,
+def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, ctl, stages,
             trial, probe):
     """Event time as a fraction theta of ``h``; ``trial`` gets the state just past it."""
     n = inertia.shape[0]
@@ -294,8 +306,8 @@ def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, 
     side = 0
     while hi - lo > THETA_TOLERANCE:
         theta = illinois_point(lo, flo, hi, fhi)
-        _substep(x, theta * h, mode, inertia, stiffness, damping, ground, fr, drive, ctl,
-                 work, probe)
+        _event_substep(x, theta * h, mode, inertia, stiffness, damping, ground, fr, drive,
+                       ctl, stages, probe)
         f = _event(probe, mode, stiffness, damping, n, fr[F_STATIC])
         ended = _ended(f, mode)
         if ended:
@@ -330,7 +342,9 @@ def illinois_bracket(theta, f, ended, lo, flo, hi, fhi, side):
 
 @njit(cache=True, _nrt=False)
 def write_outputs(x, mode, time, inertia, stiffness, damping, ground, fr, drive, ctl, dt, row):
-    """Fill one output row (OUTPUT_FIELDS) from the state at ``time``; eq. (8)."""
+    """Fill one output row (OUTPUT_FIELDS) from the state at ``time``; eq. (8). The step
+    loops pass ``drive + 0``, a plain int rather than numba's literal of their constant,
+    so that they share the one copy compiled for RigModel's own first row."""
     n = inertia.shape[0]
     b = n - 1
     surface = stiffness[0] * (x[0] - x[1]) + damping[0] * (x[n] - x[n + 1])
@@ -364,10 +378,12 @@ def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, ns
 
     Commands in ``ctl`` are held over the steps. A row of ``out`` is written after each step
     whose number (counted from t = 0) is a multiple of ``every``. ``work`` has 8 rows. The
-    step loop is compiled for each top-drive model on its first use (cached on disk).
+    step loop is compiled for each top-drive model, and for two inertias or more, on its
+    first use (cached on disk).
     """
-    return _STEP_LOOPS[drive](x, mode, inertia, stiffness, damping, ground, fr, ctl, dt,
-                              nsub, nsteps, every, step0, out, work)
+    two = int(inertia.shape[0] == 2)
+    return _STEP_LOOPS[drive][two](x, mode, inertia, stiffness, damping, ground, fr, ctl, dt,
+                                   nsub, nsteps, every, step0, out, work)
 
 
 def advance_pair(xa, xb, modes, chain_a, chain_b, fra, frb, drive, ctla, ctlb, dt, nsub,
@@ -389,14 +405,16 @@ def _unit_stribeck(fr) -> bool:
     return bool(fr[F_WS] == 1.0 and fr[F_SIGMA] == 1.0)
 
 
-def _step_loop(drive: int):
+def _step_loop(drive: int, two: int):
     """The step loop with ``drive`` a constant: the drive's branches in the right-hand side
-    fold away, a noticeable part of a two-inertia step."""
+    fold away, a noticeable part of a two-inertia step; ``two``: the chain has two
+    inertias, the register kernel's (the branch is pruned at compile time)."""
     @njit(cache=True, _nrt=False)
     def loop(x, mode, inertia, stiffness, damping, ground, fr, ctl, dt, nsub, nsteps, every,
              step0, out, work):
+        stages = None if two else work
         return _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt,
-                        nsub, nsteps, every, step0, out, work)
+                        nsub, nsteps, every, step0, out, work, stages)
     return loop
 
 
@@ -422,7 +440,8 @@ def _with_unit_stribeck(fr):
     return fr[F_STATIC], fr[F_COULOMB], 1.0, 1.0, fr[F_FLAT]
 
 
-_STEP_LOOPS = tuple(_step_loop(code) for code in range(len(DRIVE_MODES)))
+_STEP_LOOPS = tuple((_step_loop(code, 0), _step_loop(code, 1))
+                    for code in range(len(DRIVE_MODES)))
 _PAIR_LOOPS = tuple((_pair_loop(code, 0), _pair_loop(code, 1))
                     for code in range(len(DRIVE_MODES)))
 
@@ -436,13 +455,13 @@ def _step_start(x, mode, stiffness, damping, n, static, drive, ctl):
     if drive == IDEAL_SPEED:
         ctl[C_JUMP] = ctl[C_SPEED] - x[n]
         x[n] = ctl[C_SPEED]
-    if mode == 0 and _ended(_event(x, 0, stiffness, damping, n, static), 0):
-        mode = _next_mode(x, 0, stiffness, damping, n, static)
+    if mode == 0 and _ended(_event(x, mode, stiffness, damping, n, static), mode):
+        mode = _next_mode(x, mode, stiffness, damping, n, static)
     return mode
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _accept(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, trial,
+def _accept(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, stages, trial,
             probe):
     """End of a substep of length ``h`` whose trial RK4 step from ``x`` is in ``trial``:
     take it into ``x``, or if the mode ended inside it, locate the events
@@ -450,14 +469,14 @@ def _accept(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, wor
     f1 = _event(trial, mode, stiffness, damping, inertia.shape[0], fr[F_STATIC])
     if _ended(f1, mode):
         return _substep_events(x, h, f1, mode, inertia, stiffness, damping, ground, fr,
-                               drive, ctl, work, trial, probe)
+                               drive, ctl, stages, trial, probe)
     _copy(trial, x)
     return mode
 
 
 @njit(cache=True, _nrt=False)
 def _substep_events(x, h, f1, mode, inertia, stiffness, damping, ground, fr, drive, ctl,
-                    work, trial, probe):
+                    stages, trial, probe):
     """The substep of length ``h`` from ``x`` whose trial step (``trial``, event value
     ``f1``) ended the mode: up to MAX_EVENTS_PER_SUBSTEP times, locate the event, switch
     the mode there and integrate the rest of the substep in the new one; returns the mode."""
@@ -471,14 +490,14 @@ def _substep_events(x, h, f1, mode, inertia, stiffness, damping, ground, fr, dri
             mode = _next_mode(x, mode, stiffness, damping, n, static)
         else:
             theta = _locate(x, remaining, f0, f1, mode, inertia, stiffness, damping, ground,
-                            fr, drive, ctl, work, trial, probe)
+                            fr, drive, ctl, stages, trial, probe)
             _copy(trial, x)
             mode = _next_mode(x, mode, stiffness, damping, n, static)
             remaining *= 1.0 - theta
             if not remaining > 0.0:
                 return mode
-        _substep(x, remaining, mode, inertia, stiffness, damping, ground, fr, drive, ctl,
-                 work, trial)
+        _event_substep(x, remaining, mode, inertia, stiffness, damping, ground, fr, drive,
+                       ctl, stages, trial)
         f1 = _event(trial, mode, stiffness, damping, n, static)
         if not _ended(f1, mode):
             break
@@ -488,8 +507,9 @@ def _substep_events(x, h, f1, mode, inertia, stiffness, damping, ground, fr, dri
 
 @njit(cache=True, _nrt=False, inline="always")
 def _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, nsub, nsteps,
-             every, step0, out, work):
-    """``advance``'s step loop (inlined into ``_step_loop``'s compiled functions)."""
+             every, step0, out, work, stages):
+    """``advance``'s step loop (inlined into ``_step_loop``'s compiled functions);
+    ``stages``: ``work``, or None for two inertias (``_substep``)."""
     n = inertia.shape[0]
     h = dt / nsub
     trial, probe = work[5], work[6]
@@ -499,14 +519,14 @@ def _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, n
     for s in range(nsteps):
         mode = _step_start(x, mode, stiffness, damping, n, static, drive, ctl)
         for _ in range(nsub):
-            _substep(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work,
+            _substep(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, stages,
                      trial)
             mode = _accept(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl,
-                           work, trial, probe)
+                           stages, trial, probe)
         left -= 1
         if left == 0:
             write_outputs(x, mode, (step0 + s + 1) * dt, inertia, stiffness, damping, ground,
-                          fr, drive, ctl, dt, out[row])
+                          fr, drive + 0, ctl, dt, out[row])
             row += 1
             left = every
     return mode
@@ -532,13 +552,13 @@ def _advance_pair(xa, xb, modes, chain_a, chain_b, fra, frb, drive, ctla, ctlb, 
         for _ in range(nsub):
             _rk4_two_pair(xa, xb, h, ma, mb, scalars_a, scalars_b, fra, frb, drive, ctla,
                           ctlb, ta, tb)
-            ma = _accept(xa, h, ma, ia, sa, da, ga, fra, drive, ctla, worka, ta, pa)
-            mb = _accept(xb, h, mb, ib, sb, db, gb, frb, drive, ctlb, workb, tb, pb)
+            ma = _accept(xa, h, ma, ia, sa, da, ga, fra, drive, ctla, None, ta, pa)
+            mb = _accept(xb, h, mb, ib, sb, db, gb, frb, drive, ctlb, None, tb, pb)
         left -= 1
         if left == 0:
             time = (step0 + s + 1) * dt
-            write_outputs(xa, ma, time, ia, sa, da, ga, fra, drive, ctla, dt, outa[row])
-            write_outputs(xb, mb, time, ib, sb, db, gb, frb, drive, ctlb, dt, outb[row])
+            write_outputs(xa, ma, time, ia, sa, da, ga, fra, drive + 0, ctla, dt, outa[row])
+            write_outputs(xb, mb, time, ib, sb, db, gb, frb, drive + 0, ctlb, dt, outb[row])
             row += 1
             left = every
     modes[0] = ma

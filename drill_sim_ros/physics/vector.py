@@ -43,21 +43,24 @@ def advance_many(x, modes, inertia, stiffness, damping, ground, fr, drive, ctl, 
     number, counted from ``step0[k]``'s origin, is a multiple of ``every``; ``work`` is
     (K, 8, state). The loop is compiled per drive model on first use (cached on disk).
     """
-    _LOOPS[drive](x, modes, inertia, stiffness, damping, ground, fr, ctl, dt, nsub, nsteps,
-                  every, step0, out, work)
+    two = int(inertia.shape[0] == 2)
+    _LOOPS[drive][two](x, modes, inertia, stiffness, damping, ground, fr, ctl, dt, nsub,
+                       nsteps, every, step0, out, work)
 
 
-def _many_loop(drive: int):
-    """The loop over rigs with ``drive`` a constant (its branches fold away, as in
-    ``integrator._step_loop``)."""
+def _many_loop(drive: int, two: int):
+    """The loop over rigs with ``drive`` and ``two`` (two inertias) constants, as in
+    ``integrator._step_loop``."""
     @njit(cache=True, _nrt=False)
     def loop(x, modes, inertia, stiffness, damping, ground, fr, ctl, dt, nsub, nsteps,
              every, step0, out, work):
         for k in range(x.shape[0]):
+            rows = work[k]
+            stages = None if two else rows
             modes[k] = _advance(x[k], modes[k], inertia, stiffness, damping, ground, fr[k],
                                 drive, ctl[k], dt, nsub[k], nsteps, every, step0[k], out[k],
-                                work[k])
+                                rows, stages)
     return loop
 
 
-_LOOPS = tuple(_many_loop(code) for code in range(len(DRIVE_MODES)))
+_LOOPS = tuple((_many_loop(code, 0), _many_loop(code, 1)) for code in range(len(DRIVE_MODES)))
