@@ -31,6 +31,14 @@ call), and the pair's loop is compiled a second time for cases whose Stribeck ws
 are 1 (``_with_unit_stribeck``), so that the division and the power call fold away. What
 each of these gives in cases per second is measured by ``bench/bench_physics.py`` and
 ``bench/bench_sweep.py`` and tabulated in docs/performance.md.
+
+numba compiles a loop on its first use on a machine and caches it on disk; that first
+compile is what a new user waits for (``bench/bench_coldstart.py``). It is kept short by
+what the loops leave out rather than by a lower optimisation: numba's IR inlining reruns
+its front end at every call site, so only small functions are inlined there, and larger
+ones are calls that LLVM inlines (``_rhs_two``) or that run rarely (``_event_substep``); a
+two-inertia loop prunes the array RK4 step by type (``_substep``); numba's literal
+arguments, which compile a function once more per constant, are avoided in calls.
 """
 
 from __future__ import annotations
@@ -166,7 +174,10 @@ def _chain_two(inertia, stiffness, damping, ground):
 def _rhs_two(p0, p1, w0, w1, z, mode, j0, j1, k, c, g0, g1, fr, drive, ctl):
     """``_rhs`` for two inertias with the state (phi_0, phi_1, w_0, w_1, z) in registers:
     the same operations in the same order (so the same bits); returns
-    (dphi_0, dphi_1, dw_0, dw_1, dz)."""
+    (dphi_0, dphi_1, dw_0, dw_1, dz). A call in numba's IR, which LLVM inlines where the
+    stages call it, so the pair kernel's two cases still interleave; numba compiles it
+    once, where inlining it in numba's IR would process it again at each of the pair
+    step's eight stages (about three times the pair loop's compile time)."""
     tau = k * (p0 - p1) + c * (w0 - w1)
     dw0 = 0.0
     if drive != IDEAL_SPEED:
@@ -175,30 +186,20 @@ def _rhs_two(p0, p1, w0, w1, z, mode, j0, j1, k, c, g0, g1, fr, drive, ctl):
             _integral_rate(w0, z, drive, ctl))
 
 
-#: ``_rhs_two`` inlined in numba's IR where it is called, so that the two cases' stages
-#: interleave in the pair kernel. Only the pair kernel uses it: in the single-case loop it
-#: about triples the compile time per drive model for a few per cent of speed.
-_rhs_two_inlined = njit(cache=True, _nrt=False, inline="always")(_rhs_two.py_func)
+@njit(cache=True, _nrt=False, inline="always")
+def _first_stage(s, mode, chain, fr, drive, ctl):
+    """The first RK4 stage's derivative, at the state ``s`` (5-tuples; ``chain`` is
+    ``_chain_two``'s)."""
+    j0, j1, k, c, g0, g1 = chain
+    return _rhs_two(s[0], s[1], s[2], s[3], s[4], mode, j0, j1, k, c, g0, g1, fr, drive, ctl)
 
 
-def _stage_functions(rhs):
-    """The RK4 stage derivatives with ``rhs`` (a ``_rhs_two``): at the state ``s`` itself,
-    and at s + f·d (5-tuples); ``chain`` is ``_chain_two``'s."""
-    @njit(cache=True, _nrt=False, inline="always")
-    def first(s, mode, chain, fr, drive, ctl):
-        j0, j1, k, c, g0, g1 = chain
-        return rhs(s[0], s[1], s[2], s[3], s[4], mode, j0, j1, k, c, g0, g1, fr, drive, ctl)
-
-    @njit(cache=True, _nrt=False, inline="always")
-    def ahead(s, d, f, mode, chain, fr, drive, ctl):
-        j0, j1, k, c, g0, g1 = chain
-        return rhs(s[0] + f * d[0], s[1] + f * d[1], s[2] + f * d[2], s[3] + f * d[3],
-                   s[4] + f * d[4], mode, j0, j1, k, c, g0, g1, fr, drive, ctl)
-    return first, ahead
-
-
-_first_stage, _stage = _stage_functions(_rhs_two)
-_first_stage_inlined, _stage_inlined = _stage_functions(_rhs_two_inlined)
+@njit(cache=True, _nrt=False, inline="always")
+def _stage(s, d, f, mode, chain, fr, drive, ctl):
+    """A later RK4 stage's derivative, at s + f·d (``_first_stage``'s arguments)."""
+    j0, j1, k, c, g0, g1 = chain
+    return _rhs_two(s[0] + f * d[0], s[1] + f * d[1], s[2] + f * d[2], s[3] + f * d[3],
+                    s[4] + f * d[4], mode, j0, j1, k, c, g0, g1, fr, drive, ctl)
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -230,14 +231,14 @@ def _rk4_two_pair(xa, xb, h, ma, mb, chain_a, chain_b, fra, frb, drive, ctla, ct
     sa = (xa[0], xa[1], xa[2], xa[3], xa[4])
     sb = (xb[0], xb[1], xb[2], xb[3], xb[4])
     hh = 0.5 * h
-    a = _first_stage_inlined(sa, ma, chain_a, fra, drive, ctla)
-    ab = _first_stage_inlined(sb, mb, chain_b, frb, drive, ctlb)
-    b = _stage_inlined(sa, a, hh, ma, chain_a, fra, drive, ctla)
-    bb = _stage_inlined(sb, ab, hh, mb, chain_b, frb, drive, ctlb)
-    c = _stage_inlined(sa, b, hh, ma, chain_a, fra, drive, ctla)
-    cb = _stage_inlined(sb, bb, hh, mb, chain_b, frb, drive, ctlb)
-    d = _stage_inlined(sa, c, h, ma, chain_a, fra, drive, ctla)
-    db = _stage_inlined(sb, cb, h, mb, chain_b, frb, drive, ctlb)
+    a = _first_stage(sa, ma, chain_a, fra, drive, ctla)
+    ab = _first_stage(sb, mb, chain_b, frb, drive, ctlb)
+    b = _stage(sa, a, hh, ma, chain_a, fra, drive, ctla)
+    bb = _stage(sb, ab, hh, mb, chain_b, frb, drive, ctlb)
+    c = _stage(sa, b, hh, ma, chain_a, fra, drive, ctla)
+    cb = _stage(sb, bb, hh, mb, chain_b, frb, drive, ctlb)
+    d = _stage(sa, c, h, ma, chain_a, fra, drive, ctla)
+    db = _stage(sb, cb, h, mb, chain_b, frb, drive, ctlb)
     h6 = h / 6.0
     _combine_two(sa, a, b, c, d, h6, outa)
     _combine_two(sb, ab, bb, cb, db, h6, outb)
@@ -547,8 +548,8 @@ def _advance_pair(xa, xb, modes, chain_a, chain_b, fra, frb, drive, ctla, ctlb, 
     row = 0
     left = every - step0 % every
     for s in range(nsteps):
-        ma = _step_start(xa, ma, sa, da, 2, fra[F_STATIC], drive, ctla)
-        mb = _step_start(xb, mb, sb, db, 2, frb[F_STATIC], drive, ctlb)
+        ma = _step_start(xa, ma, sa, da, ia.shape[0], fra[F_STATIC], drive, ctla)
+        mb = _step_start(xb, mb, sb, db, ib.shape[0], frb[F_STATIC], drive, ctlb)
         for _ in range(nsub):
             _rk4_two_pair(xa, xb, h, ma, mb, scalars_a, scalars_b, fra, frb, drive, ctla,
                           ctlb, ta, tb)
