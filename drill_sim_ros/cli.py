@@ -48,6 +48,10 @@ def _warn(message: str) -> None:
     print(f"drill-sim: warning: {message}", file=sys.stderr)
 
 
+def _notice(message: str) -> None:
+    print(f"drill-sim: {message}", file=sys.stderr, flush=True)
+
+
 def _json_safe(value: Any) -> Any:
     """NaN and infinities become null (strict JSON)."""
     if isinstance(value, float) and not math.isfinite(value):
@@ -129,8 +133,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                         view=instrument_topics(config))
     except BagError as exc:
         raise UserError(f"--out: {exc}") from None
-    compile_kernels(config, notice=lambda text: print(f"drill-sim: {text}", file=sys.stderr,
-                                                      flush=True))
+    compile_kernels(config, notice=_notice)
     progress = tqdm(total=args.duration, unit="sim s", disable=not sys.stderr.isatty(),
                     mininterval=0.1, bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s "
                     "[{elapsed}<{remaining}, {rate_fmt}]")
@@ -283,7 +286,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     try:
         outcome = run_sweep(args.sweep, args.out, workers=args.workers,
-                            scheduler=args.scheduler, chunk=args.chunk_size, progress=True)
+                            scheduler=args.scheduler, chunk=args.chunk_size, progress=True,
+                            notice=_notice)
     except SweepError as exc:
         raise UserError(str(exc)) from None
     except KeyboardInterrupt:

@@ -9,12 +9,15 @@ from __future__ import annotations
 import math
 import os
 import sys
+import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from ..physics.warmup import NOTICE_AFTER
 from .cases import metric_names
 from .engines import EngineLostError, dask_client, dask_engine, local_pool
 from .spec import Sweep, SweepError, load_sweep
@@ -23,6 +26,10 @@ from .store import MAP, ResultStore
 __all__ = ["MAX_CHUNK", "SweepOutcome", "chunk_size", "columns", "run_sweep", "summary_line"]
 
 MAX_CHUNK = 64
+#: Told once when no chunk has come back after NOTICE_AFTER s (``{size}``: cases per chunk).
+WAITING = ("no results yet: a worker compiles the physics kernels on the first run of a "
+           "drive model and friction shape (numba; cached afterwards), and writes a chunk's "
+           "rows when its {size} cases are done ...")
 
 
 def chunk_size(pending: int, workers: int) -> int:
@@ -47,8 +54,11 @@ class SweepOutcome:
 
 def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
               scheduler: str | None = None, chunk: int | None = None,
-              progress: bool = False) -> SweepOutcome:
-    """Run (or continue) a sweep into ``out``; raises SweepError for bad input."""
+              progress: bool = False,
+              notice: Callable[[str], object] | None = None) -> SweepOutcome:
+    """Run (or continue) a sweep into ``out``; raises SweepError for bad input.
+    ``notice(WAITING)`` is called from a timer thread if the first chunk takes longer than
+    NOTICE_AFTER s."""
     sweep = load_sweep(path)
     if workers is not None and workers < 1:
         raise SweepError(f"--workers: must be >= 1, got {workers}")
@@ -76,8 +86,15 @@ def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
     start = time.perf_counter()
     results = (local_pool(sweep, chunks, workers) if client is None
                else dask_engine(sweep, chunks, client))
+    timer = None
+    if notice is not None and chunks:
+        timer = threading.Timer(NOTICE_AFTER, notice, args=(WAITING.format(size=size),))
+        timer.daemon = True
+        timer.start()
     try:
         for rows in results:
+            if timer is not None:
+                timer.cancel()
             store.add(rows)
             if bar is not None:
                 bar.update(len(rows))
@@ -88,6 +105,8 @@ def run_sweep(path: str | Path, out: str | Path, workers: int | None = None,
         # the client is open, even if Ctrl-C came between two chunks: not when the
         # generator is collected after _close.
         results.close()
+        if timer is not None:
+            timer.cancel()
         wall = time.perf_counter() - start
         if bar is not None:
             bar.close()

@@ -13,6 +13,7 @@ from drill_sim_ros.cli import main
 from drill_sim_ros.physics import RigConfig
 from drill_sim_ros.physics.batch import case_metrics
 from drill_sim_ros.simulate import simulate
+from drill_sim_ros.sweep import run
 from drill_sim_ros.sweep.cases import run_case, run_chunk
 from drill_sim_ros.sweep.spec import load_sweep
 
@@ -110,12 +111,26 @@ def test_resume_after_interruption(small, tmp_path):
     assert meta["cases_run"] == 7 and meta["cases_done"] == 12
 
 
-def test_finished_sweep_runs_nothing(small, capsys):
+def test_finished_sweep_runs_nothing(small, capsys, monkeypatch):
+    monkeypatch.setattr(run, "NOTICE_AFTER", 0.0)
     path, out = small
     before = _rows(out)
     assert main(["sweep", str(path), "--out", str(out)]) == 0
-    assert "this run 0 cases" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "this run 0 cases" in captured.out
+    assert "no results yet" not in captured.err  # nothing to wait for
     assert _rows(out) == before
+
+
+def test_a_slow_first_chunk_is_announced_once(small, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(run, "NOTICE_AFTER", 0.0)  # the pool's start alone takes longer
+    path, out = small
+    assert main(["sweep", str(path), "--out", str(tmp_path / "again"), "--workers", "1",
+                 "--chunk-size", "4"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("drill-sim: no results yet") == 1, err
+    assert "compiles the physics kernels" in err and "its 4 cases" in err
+    assert _rows(tmp_path / "again") == _rows(out)
 
 
 def test_a_directory_with_another_sweep_is_refused(small, tmp_path, capsys):
