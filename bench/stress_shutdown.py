@@ -148,7 +148,14 @@ def main() -> None:
     print(json.dumps({"benchmark": "stress_shutdown", "host": host(),
                       "seconds": round(time.monotonic() - start, 1), "hogs": args.hogs,
                       "seed": args.seed, "processes_per_cycle": 3, "counts": counts,
-                      "stacks": str(args.stacks)}, indent=2))
+                      "stacks": _shown(args.stacks)}, indent=2))
+
+
+def _shown(path: Path | None) -> str | None:
+    """The stacks directory as given when relative, else its name (no machine paths)."""
+    if path is None:
+        return None
+    return path.name if path.is_absolute() else str(path)
 
 
 if __name__ == "__main__":
