@@ -339,23 +339,28 @@ def _rhs_coupled(x, modes, inertia, stiffness, damping, ground, fr, drive, ctl, 
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _stages(x, h, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass, kax, cax,
-            gravity, normal, radius, ax, surface, path, hyd, work, out):
-    """RK4 from ``x`` into ``out`` with k1 = dx/dt at ``x`` already in ``work[0]``."""
+def _stages(x, h, first, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass,
+            kax, cax, gravity, normal, radius, ax, surface, path, hyd, work, out):
+    """RK4 from ``x`` into ``out``, stage ``first`` onwards: 0, or 1 with k1 = dx/dt at
+    ``x`` already in ``work[0]`` (k_i in ``work[i - 1]``, ``work[4]`` the stage's state).
+
+    The stages are a loop around one ``_rhs_coupled``: numba's IR inlining processes the
+    right-hand side again at every call site, and four sites made the axial kernels'
+    compile about four times as long. x + (h/2) k and x + h k are the same operations, in
+    the same order, as written out stage by stage."""
     m = x.shape[0]
-    k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
-    for j in range(m):
-        tmp[j] = x[j] + 0.5 * h * k1[j]
-    _rhs_coupled(tmp, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass,
-                 kax, cax, gravity, normal, radius, ax, surface, path, hyd, k2)
-    for j in range(m):
-        tmp[j] = x[j] + 0.5 * h * k2[j]
-    _rhs_coupled(tmp, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass,
-                 kax, cax, gravity, normal, radius, ax, surface, path, hyd, k3)
-    for j in range(m):
-        tmp[j] = x[j] + h * k3[j]
-    _rhs_coupled(tmp, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass,
-                 kax, cax, gravity, normal, radius, ax, surface, path, hyd, k4)
+    tmp = work[4]
+    for stage in range(first, 4):
+        at = x
+        if stage > 0:
+            f = h if stage == 3 else 0.5 * h
+            k = work[stage - 1]
+            for j in range(m):
+                tmp[j] = x[j] + f * k[j]
+            at = tmp
+        _rhs_coupled(at, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass,
+                     kax, cax, gravity, normal, radius, ax, surface, path, hyd, work[stage])
+    k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
     for j in range(m):
         out[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
@@ -364,10 +369,8 @@ def _stages(x, h, modes, inertia, stiffness, damping, ground, fr, drive, ctl, ma
 def _rk4(x, h, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass, kax, cax,
          gravity, normal, radius, ax, surface, path, hyd, work, out):
     """One classical RK4 step of length ``h`` from ``x`` into ``out`` (work: 5 rows)."""
-    _rhs_coupled(x, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass, kax,
-                 cax, gravity, normal, radius, ax, surface, path, hyd, work[0])
-    _stages(x, h, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass, kax, cax,
-            gravity, normal, radius, ax, surface, path, hyd, work, out)
+    _stages(x, h, 0, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass, kax,
+            cax, gravity, normal, radius, ax, surface, path, hyd, work, out)
 
 
 @njit(cache=True, _nrt=False)
@@ -532,9 +535,9 @@ def advance_coupled(x, modes, inertia, stiffness, damping, ground, fr, drive, ct
             events = 0
             while remaining > 0.0:
                 if path is not None and fresh:
-                    _stages(x, remaining, modes, inertia, stiffness, damping, ground, fr, drive,
-                            ctl, mass, kax, cax, gravity, normal, radius, ax, surface, path,
-                            hyd, work, trial)
+                    _stages(x, remaining, 1, modes, inertia, stiffness, damping, ground, fr,
+                            drive, ctl, mass, kax, cax, gravity, normal, radius, ax, surface,
+                            path, hyd, work, trial)
                 else:
                     _rk4(x, remaining, modes, inertia, stiffness, damping, ground, fr, drive,
                          ctl, mass, kax, cax, gravity, normal, radius, ax, surface, path, hyd,
