@@ -54,9 +54,17 @@ class Client(RosGraph):
     def call(self, what, client, request):
         return self.timed(what, client.call_async(request))
 
-    def exercise(self):
-        """Pause, resume, read and reset while the new model runs."""
+    def exercise(self, switched=lambda: True, timeout=60.0):
+        """Reset, then pause, resume and read while the new model is prepared (compiled on
+        its loop's first use) until ``switched()``, and while it runs."""
         assert self.call("reset", self.reset, Trigger.Request()).success
+        end = time.monotonic() + timeout
+        while not switched():
+            assert time.monotonic() < end, f"no switch to the new model in {timeout:g} s"
+            assert self.call("pause", self.pause, SetBool.Request(data=True)).success
+            assert self.call("resume", self.pause, SetBool.Request(data=False)).success
+            self.timed("get", self.params.get_parameters(["rate_hz", "string.elements"]))
+            self.spin_for(0.05)
         for _ in range(3):
             assert self.call("pause", self.pause, SetBool.Request(data=True)).success
             assert self.call("resume", self.pause, SetBool.Request(data=False)).success
@@ -76,21 +84,18 @@ def client(node_factory):
 def test_switching_to_the_longest_chain_answers_every_call_within_a_second(client):
     h = client(Parameter("real_time_factor", value=1.0))
     h.set(Parameter("string.model", value="geometry"), Parameter("string.elements", value=2000))
-    h.exercise()
-    assert h.rig.model.config.chain.elements == 2000
+    h.exercise(lambda: h.rig.model.config.chain.elements == 2000)
     h.set(Parameter("string.elements", value=1))
-    h.exercise()
-    assert h.rig.model.config.chain.elements == 1
+    h.exercise(lambda: h.rig.model.config.chain.elements == 1)
     assert not h.slow_calls(), h.took
 
 
 def test_the_highest_step_rate_answers_every_call_within_a_second(client):
     h = client(Parameter("real_time_factor", value=1.0))
     h.set(Parameter("rate_hz", value=100000.0))
-    h.exercise()
-    assert h.rig.model.config.rate_hz == 100000.0
+    h.exercise(lambda: h.rig.model.config.rate_hz == 100000.0)
     h.set(Parameter("rate_hz", value=1000.0))
-    h.exercise()
+    h.exercise(lambda: h.rig.model.config.rate_hz == 1000.0)
     assert not h.slow_calls(), h.took
 
 
