@@ -25,7 +25,6 @@ import argparse
 import json
 import os
 import shutil
-import signal
 import statistics
 import subprocess
 import sys
@@ -33,7 +32,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from run_all import _command, _utc, host, write_atomically  # bench/: on sys.path
+from processes import stop  # bench/: on sys.path
+from run_all import _command, _utc, host, write_atomically
 
 ROOT = Path(__file__).resolve().parents[1]
 TIMEOUT = 300.0  # s: a start that takes longer counts as failed
@@ -42,23 +42,11 @@ MAP = "config/sweeps/paper_map.yaml"
 
 
 def _env(tree: Path, cache: Path) -> dict[str, str]:
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(tree))
-    env.pop("PYTHONSTARTUP", None)
-    return env
+    return dict(os.environ, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(tree))
 
 
 def _python(module: str, *args: str) -> list[str]:
     return [sys.executable, "-m", module, *args]
-
-
-def _stop(proc: subprocess.Popen) -> None:
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=30.0)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
 
 
 def simulate(tree: Path, cache: Path, work: Path) -> float:
@@ -90,7 +78,7 @@ def sweep(tree: Path, cache: Path, work: Path) -> float:
             time.sleep(0.02)
         raise RuntimeError(f"no result row within {TIMEOUT:g} s")
     finally:
-        _stop(proc)
+        stop(proc)
 
 
 class _Probe:
@@ -129,7 +117,7 @@ class _Probe:
                 raise RuntimeError(f"no message within {TIMEOUT:g} s")
             return self.first - start
         finally:
-            _stop(proc)
+            stop(proc)
 
     def close(self) -> None:
         self.node.destroy_node()
@@ -150,6 +138,8 @@ def main() -> int:
                         choices=["simulate", "sweep", "rig"], help="leave a measurement out")
     parser.add_argument("--results", type=Path, help="also write the JSON with the host here")
     args = parser.parse_args()
+    if args.rounds < 1:
+        parser.error(f"--rounds: must be >= 1, got {args.rounds}")
     trees = [t.resolve() for t in (args.tree or [ROOT])]
     about = host()
     started = _utc()
