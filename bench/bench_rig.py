@@ -365,7 +365,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 from drill_sim_ros.bag import cdr
 from drill_sim_ros.nodes.main import run_node
 from drill_sim_ros.nodes.rig import CLOCK_QOS, LOCKSTEP_COMMAND_QOS, OUTPUT_QOS
@@ -375,7 +375,7 @@ class OutputsEcho(Node):
         super().__init__("bench_outputs_echo")
         self.declare_parameter("executor", sys.argv[1])  # read by run_node
         self.floats = [self.create_publisher(Float64, t, OUTPUT_QOS)
-                       for t in topics.SCALAR_TOPICS]
+                       for t in catalogue.SCALAR_TOPICS]
         self.clock = self.create_publisher(Clock, "/clock", CLOCK_QOS)
         self.joints = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
         self.value = cdr.encode_float64(1.0)
@@ -390,7 +390,7 @@ class OutputsEcho(Node):
             pub.publish(self.value)
         self.clock.publish(cdr.encode_clock(sec, nanosec))
         self.joints.publish(cdr.encode_joint_state(
-            sec, nanosec, "", topics.JOINT_NAMES, (1.0, 2.0), (3.0, 4.0), (5.0, 6.0)))
+            sec, nanosec, "", catalogue.JOINT_NAMES, (1.0, 2.0), (3.0, 4.0), (5.0, 6.0)))
 
     def on_command(self, msg):
         self.timer.cancel()

@@ -20,6 +20,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from .catalogue import COMMAND_TOPICS
 from .pacing import LockstepGate, RejectCounter, StickSlipWindow
 
 __all__ = ["ERROR", "KEYS", "OK", "WARN", "Status", "statuses", "text", "values"]
@@ -31,9 +32,6 @@ TIMING_KEYS = ("achieved_real_time_factor", "window_s", "ticks", "overruns", "ov
                "skipped_publications", "skipped_publications_total", "worst_lateness_s",
                "worst_lateness_total_s", "tick_jitter_p99_s", "worst_tick_work_s")
 
-
-#: The command topics whose rejections are counted one by one.
-COMMAND_TOPICS = ("cmd_speed", "cmd_torque", "cmd_wob", "cmd_block_speed", "cmd_flow_rate")
 #: Drilling keys (NaN without axial dynamics) and the output field behind each.
 DRILLING = {"on_bottom": "on_bottom", "rop_m_s": "rop", "bit_wob_n": "wob",
             "hook_load_n": "hook_load", "bit_depth_m": "bit_depth", "hole_depth_m": "hole_depth",

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import topics
+from . import catalogue
 from .bag import cdr, msgdefs
 from .bag.qos import publisher_profile
 from .physics import AXIAL_COLUMN, COLUMN, HYDRAULIC_COLUMN, RigConfig, RigModel
@@ -46,18 +46,18 @@ class OutputBag:
         # install without them fails before the bag exists.
         float64, joint_state = ({"message_definition": msgdefs.message_definition(t),
                                  "type_description_hash": msgdefs.type_hash(t)}
-                                for t in (topics.FLOAT64, topics.JOINT_STATE))
+                                for t in (catalogue.FLOAT64, catalogue.JOINT_STATE))
         self.writer = BagWriter(path, compression=compression)
         qos = [publisher_profile(10)]
         col = HYDRAULIC_COLUMN if hydraulics else AXIAL_COLUMN if axial else COLUMN
         self._scalars = [("/" + name, col[field]) for name, field
-                         in topics.scalar_topics(axial, hydraulics, motor).items()]
+                         in catalogue.scalar_topics(axial, hydraulics, motor).items()]
         for name, _ in self._scalars:
-            self.writer.add_topic(name, topics.FLOAT64, qos, **float64)
-        self.writer.add_topic("/joint_states", topics.JOINT_STATE, qos, **joint_state)
+            self.writer.add_topic(name, catalogue.FLOAT64, qos, **float64)
+        self.writer.add_topic("/joint_states", catalogue.JOINT_STATE, qos, **joint_state)
         for name in view:
-            self.writer.add_topic("/" + name, topics.FLOAT64, qos, **float64)
-        self._names, position, velocity, effort = topics.joints(axial, motor)
+            self.writer.add_topic("/" + name, catalogue.FLOAT64, qos, **float64)
+        self._names, position, velocity, effort = catalogue.joints(axial, motor)
         self._pos = [col[f] for f in position]
         self._vel = [col[f] for f in velocity]
         self._eff = [col[f] for f in effort]

@@ -21,10 +21,10 @@ import shutil
 import sys
 from pathlib import Path
 
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 from drill_sim_ros.bag import msgdefs
 
-ROOTS = (topics.FLOAT64, topics.JOINT_STATE, topics.CLOCK)
+ROOTS = (catalogue.FLOAT64, catalogue.JOINT_STATE, catalogue.CLOCK)
 SUFFIXES = (".msg", ".json")
 
 

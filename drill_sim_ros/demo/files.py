@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import topics
+from .. import catalogue
 from ..physics import AXIAL_COLUMN, COLUMN
 
 __all__ = ["data_path", "layout_path", "rows_from_bag"]
@@ -71,7 +71,7 @@ def rows_from_bag(path: Path) -> tuple[np.ndarray, np.ndarray]:
     stamp = np.array([j[1] for j in joints], dtype=float) / NS
     order = np.argsort(log, kind="stable")
     axial = len(joints[0][2]) == 4  # the block and bit_axial joints too
-    _, position, velocity, effort = topics.joints(axial)
+    _, position, velocity, effort = catalogue.joints(axial)
     col = AXIAL_COLUMN
     rows = np.zeros((len(joints), len(AXIAL_COLUMN) if axial else len(COLUMN)))
     rows[:, col["time"]] = stamp

@@ -42,11 +42,10 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
 
-from .. import topics as rig_topics
+from .. import catalogue
 from ..bag import qos as bag_qos
 from ..bag.errors import UnknownMessageTypeError
 from ..bag.msgdefs import message_definition
-from ..diagnostics import COMMAND_TOPICS
 from .hosts import is_loopback
 from .main import run_node
 from .params import NodeParameterError, declare_executor, plain
@@ -55,11 +54,12 @@ from .qos import chosen, import_message_type, profile_from_qos, qos_from_profile
 
 __all__ = ["DEFAULT_PUBLISH_TOPICS", "DEFAULT_TOPICS", "FoxgloveBridgeNode", "main"]
 
-#: The rig's outputs and command topics (relative names), bridged by default.
-DEFAULT_TOPICS = (*rig_topics.scalar_topics(axial=True), "joint_states", "diagnostics",
-                  *COMMAND_TOPICS)  # the drilling ones are bridged once a rig publishes them
+#: The rig's outputs and command topics (relative names), bridged by default (the drilling
+#: ones once a rig publishes them).
+DEFAULT_TOPICS = (*catalogue.scalar_topics(axial=True), "joint_states", "diagnostics",
+                  *catalogue.COMMAND_TOPICS)
 #: Topics a client may publish on by default: the rig's commands.
-DEFAULT_PUBLISH_TOPICS = COMMAND_TOPICS
+DEFAULT_PUBLISH_TOPICS = catalogue.COMMAND_TOPICS
 ALL_TOPICS = "*"
 DISCOVERY_PERIOD_S = 0.5
 COMMAND_QOS = QoSProfile(depth=10)  # the rig's command subscriptions: reliable, keep last 10

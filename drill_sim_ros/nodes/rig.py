@@ -43,7 +43,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
-from .. import diagnostics, topics
+from .. import catalogue, diagnostics
 from ..bag import cdr
 from ..pacing import (
     LockstepGate,
@@ -71,9 +71,9 @@ from .params import descriptor, integers_as_doubles, plain, take_overrides
 
 __all__ = ["COMMAND_QOS", "FLOAT_TOPICS", "LOCKSTEP_COMMAND_QOS", "OUTPUT_QOS", "RigNode", "main"]
 
-#: Float64 output topics (relative names), as in offline bags (drill_sim_ros.topics).
-FLOAT_TOPICS = tuple(topics.SCALAR_TOPICS)
-COMMAND_TOPICS = diagnostics.COMMAND_TOPICS
+#: Float64 output topics (relative names), as in offline bags (drill_sim_ros.catalogue).
+FLOAT_TOPICS = tuple(catalogue.SCALAR_TOPICS)
+COMMAND_TOPICS = catalogue.COMMAND_TOPICS
 SSI_WINDOW_S = 10.0
 DIAGNOSTICS_PERIOD_S = 1.0
 #: s a structural ~/reset waits for its new model before answering "applying" instead.
@@ -99,7 +99,6 @@ _RCLPY_OWNED = {"use_sim_time"}  # declared by rclpy itself
 _AS_COMMAND = {"drive.speed_setpoint": "speed_setpoint", "drive.torque": "torque",
                "friction.wob": "wob", "hoist.block_speed": "block_speed",
                "pumps.flow_rate": "flow_rate"}
-_COMMAND_FIELDS = ("speed_setpoint", "torque", "wob", "block_speed", "flow_rate")
 
 
 def _stamp(seconds: float) -> Time:
@@ -169,9 +168,9 @@ class RigNode(Node):
         motor = model_cfg.motor is not None
         col = HYDRAULIC_COLUMN if hydraulic else AXIAL_COLUMN if axial else COLUMN
         self._fields = tuple(col)
-        scalar = topics.scalar_topics(axial, hydraulic, motor)
+        scalar = catalogue.scalar_topics(axial, hydraulic, motor)
         self._float_columns = tuple((t, col[field]) for t, field in scalar.items())
-        names, position, velocity, effort = topics.joints(axial, motor)
+        names, position, velocity, effort = catalogue.joints(axial, motor)
         self._position = operator.itemgetter(*(col[f] for f in position))
         self._velocity = operator.itemgetter(*(col[f] for f in velocity))
         self._effort = operator.itemgetter(*(col[f] for f in effort))
@@ -184,7 +183,7 @@ class RigNode(Node):
         self._float_outputs = tuple((self._float_pubs[t], c) for t, c in self._float_columns)
         self._joint_names = names
         command_qos = LOCKSTEP_COMMAND_QOS if self.lockstep else COMMAND_QOS
-        for topic, field in zip(COMMAND_TOPICS, _COMMAND_FIELDS, strict=True):
+        for topic, field in catalogue.COMMANDS.items():
             self.create_subscription(
                 Float64, topic, lambda msg, t=topic, f=field: self._on_command(t, f, msg),
                 command_qos)

@@ -14,6 +14,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..catalogue import whole_steps
 from ..paramspec import INF, ParamSpec, validate
 from .axial import GRAVITY, AxialModel, Well, axial_from_geometry, axial_from_lumped
 from .bitrock import BIT_MODELS, BitParams
@@ -231,7 +232,7 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     _p("publish_rate_hz", "double", 100.0, "Hz",
        "output publish rate; must divide rate_hz into whole steps",
        0.0, 100000.0, scope="node"),
-    # The rig's view of itself (sensors.enabled: true): surface sensors, telemetry, memory.
+    # The rig's instruments (sensors.enabled: true): surface sensors, telemetry, memory.
     *SENSOR_PARAMETERS,
     *TELEMETRY_PARAMETERS,
 )
@@ -280,7 +281,7 @@ class RigConfig:
     axial: AxialModel | None = None  # axial dynamics and drilling, None when disabled
     hydraulics: HydraulicParams | None = None  # pumps and pressure, None when disabled
     motor: MotorParams | None = None  # the mud motor, None without one
-    sensors: SensorParams | None = None  # the rig's view, None with sensors.enabled false
+    sensors: SensorParams | None = None  # the rig's instruments, None with sensors.enabled false
 
     @property
     def rate_hz(self) -> float:
@@ -411,9 +412,7 @@ class RigConfig:
         if publish <= 0.0 or publish > rate:
             raise ConfigError("publish_rate_hz", f"must be in (0, rate_hz = {rate:g}], "
                                                  f"got {publish:g}")
-        if abs(round(rate / publish) * publish - rate) > 1e-9 * rate:
-            raise ConfigError("publish_rate_hz", f"must divide rate_hz = {rate:g} Hz into whole "
-                                                 f"steps, got {publish:g}")
+        whole_steps("publish_rate_hz", publish, rate)
         axial = _axial_model(v, chain, friction) if v["axial.enabled"] else None
         hydraulics = _hydraulics(v) if v["hydraulics.enabled"] else None
         motor = _motor(v, chain) if v["motor.enabled"] else None

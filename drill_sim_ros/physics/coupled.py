@@ -84,6 +84,11 @@ N_AXIAL_OUT = N_OUT + len(AXIAL_FIELDS)
 HYDRAULIC_FIELDS = ("flow_rate", "standpipe_pressure", "differential_pressure", "motor_speed",
                     "motor_angle", "rotor_torque")
 N_HYDRAULIC_OUT = N_AXIAL_OUT + len(HYDRAULIC_FIELDS)
+#: Column of every field in a row with axial dynamics (COLUMN, then AXIAL_FIELDS) and in
+#: one with hydraulics (then HYDRAULIC_FIELDS).
+AXIAL_COLUMN = {**COLUMN, **{name: N_OUT + i for i, name in enumerate(AXIAL_FIELDS)}}
+HYDRAULIC_COLUMN = {**AXIAL_COLUMN,
+                    **{name: N_AXIAL_OUT + i for i, name in enumerate(HYDRAULIC_FIELDS)}}
 
 # Layout of the ``ax`` vector (hoist, well, bit and the block-speed command).
 # A_RATE_T, A_RATE_A: the substep count's torsional and axial rates without the wall

@@ -1,15 +1,17 @@
-"""The rig's view of itself: surface sensors, mud-pulse telemetry and the downhole memory
-beside a running model (``sensors.enabled``; no ROS).
+"""The rig's instruments, its readings of itself: surface sensors, mud-pulse telemetry and
+the downhole memory beside a running model (``sensors.enabled``; no ROS).
 
 :class:`Instruments` runs the model in blocks whose rows fall on every sample instant of its
 channels, feeds them the exact rows in order and queues the readings as messages
 (topic, time, value):
 
-- ``surface/<channel>``: the surface sensors (:mod:`drill_sim_ros.physics.sensors`);
+- ``surface/<channel>``: the surface sensors (:mod:`drill_sim_ros.physics.sensors`), one per
+  channel of :data:`drill_sim_ros.catalogue.SURFACE_CHANNELS` the rig has;
 - ``downhole/<value>`` and ``downhole/frame_age`` (s): each telemetry frame when it is
   decoded at the surface (:mod:`drill_sim_ros.physics.telemetry`);
-- ``downhole_memory/bit_speed`` (rad/s), ``downhole_memory/torque`` (N·m, the bit-rock
-  torque) and, with axial dynamics, ``downhole_memory/wob`` (N): the exact bit channels at
+- ``downhole_memory/<channel>`` for each of
+  :data:`drill_sim_ros.catalogue.MEMORY_CHANNELS` (the bit speed, rad/s, the bit-rock
+  torque, N·m, and with axial dynamics the WOB, N): the exact bit channels at
   ``downhole_memory.rate_hz``, what a downhole dynamics sub stores for analysis after the
   run (recorded, never for a controller).
 
@@ -28,27 +30,19 @@ from typing import Any
 
 import numpy as np
 
-from .coupled import AXIAL_FIELDS, HYDRAULIC_FIELDS, N_AXIAL_OUT
-from .integrator import COLUMN, N_OUT
-from .sensors import SURFACE_CHANNELS, ChannelParams, SurfaceChannel, whole_steps
+from .. import catalogue
+from ..catalogue import whole_steps
+from .coupled import HYDRAULIC_COLUMN
+from .sensors import ChannelParams, SurfaceChannel
 from .telemetry import MudPulse, TelemetryParams
 
 __all__ = ["Instruments", "SensorParams", "instrument_topics"]
 
-#: Output columns of a rig with hydraulics (those of the others are the first ones); the
-#: model's HYDRAULIC_COLUMN, built here from the same field lists (the model imports the
-#: configuration, which imports this module).
-_COLUMN = {**COLUMN, **{name: N_OUT + i for i, name in enumerate(AXIAL_FIELDS)},
-           **{name: N_AXIAL_OUT + i for i, name in enumerate(HYDRAULIC_FIELDS)}}
-
-MEMORY_CHANNELS = (("bit_speed", "bit_speed", ""), ("torque", "friction_torque", ""),
-                   ("wob", "wob", "axial"))
-
 
 @dataclass(frozen=True)
 class SensorParams:
-    """The validated view of ``sensors.enabled: true``: the surface channels the rig has,
-    the telemetry, and the memory's stride (0: no memory)."""
+    """The validated instruments of ``sensors.enabled: true``: the surface channels the rig
+    has, the telemetry, and the memory's stride (0: no memory)."""
 
     seed: int
     channels: tuple[ChannelParams, ...]
@@ -63,8 +57,8 @@ class SensorParams:
         """ConfigError naming the parameter."""
         axial, hydraulics = bool(v["axial.enabled"]), bool(v["hydraulics.enabled"])
         has = {"": True, "axial": axial, "hydraulics": hydraulics}
-        channels = tuple(ChannelParams.from_values(v, name, i)
-                         for i, (name, _, needs) in enumerate(SURFACE_CHANNELS) if has[needs])
+        channels = tuple(ChannelParams.from_values(v, c.name, i)
+                         for i, c in enumerate(catalogue.SURFACE_CHANNELS) if has[c.needs])
         memory = v["downhole_memory.rate_hz"]
         stride = 0 if memory == 0.0 else whole_steps("downhole_memory.rate_hz", memory,
                                                      v["rate_hz"])
@@ -82,23 +76,26 @@ class SensorParams:
         return math.gcd(*strides)
 
     def topics(self) -> tuple[str, ...]:
-        """The Float64 topics (relative names) this view publishes, in a fixed order."""
+        """The Float64 topics (relative names) the instruments publish, in a fixed order."""
         out = [f"surface/{c.name}" for c in self.channels]
         out += [f"downhole/{name}" for name, _ in self.telemetry.frame]
         out.append("downhole/frame_age")
         if self.memory_stride:
-            out += [f"downhole_memory/{name}" for name, _, needs in MEMORY_CHANNELS
-                    if not needs or self.axial]
+            out += [f"downhole_memory/{c.name}" for c in self.memory()]
         return tuple(out)
+
+    def memory(self) -> tuple[catalogue.MemoryChannel, ...]:
+        """The downhole memory's channels on this rig (those it stores with a stride)."""
+        return tuple(c for c in catalogue.MEMORY_CHANNELS if not c.needs or self.axial)
 
 
 def instrument_topics(config: Any) -> tuple[str, ...]:
-    """The view's topics of a configuration (empty with ``sensors.enabled: false``)."""
+    """The instruments' topics of a configuration (empty with ``sensors.enabled: false``)."""
     return () if config.sensors is None else config.sensors.topics()
 
 
 class Instruments:
-    """The view of one run from t = 0. ``start(row)`` takes the outputs at t = 0;
+    """The instruments of one run from t = 0. ``start(row)`` takes the outputs at t = 0;
     ``run(model, n, every)`` advances the model ``n`` steps and returns its rows at
     multiples of ``every`` steps (as ``RigModel.run``), feeding every row the channels
     need; ``take(until)`` pops the queued messages up to a time."""
@@ -110,17 +107,16 @@ class Instruments:
             raise ValueError("sensors.enabled is false")
         self.params = p
         self.rate_hz = config.rate_hz
-        col = _COLUMN
+        col = HYDRAULIC_COLUMN  # the other rigs' columns are its first ones
         self._channels = [(SurfaceChannel(c, p.seed), c.stride, col[c.name],
                            f"surface/{c.name}") for c in p.channels]
         self.telemetry = MudPulse(p.telemetry)
         self._tel_stride = p.telemetry.stride
-        self._tel_cols = (col["bit_speed"], col["wob"] if p.axial else -1,
-                          col["friction_torque"], col["flow_rate"] if p.hydraulics else -1,
+        self._tel_fields = [(f, col[f]) for f in p.telemetry.fields]
+        self._tel_cols = (col["flow_rate"] if p.hydraulics else -1,
                           col["bit_depth"] if p.axial else -1)
         self._tel_topics = [(name, f"downhole/{name}") for name, _ in p.telemetry.frame]
-        self._memory = [(col[field], f"downhole_memory/{name}")
-                        for name, field, needs in MEMORY_CHANNELS if not needs or p.axial]
+        self._memory = [(col[c.field], f"downhole_memory/{c.name}") for c in p.memory()]
         self._mem_stride = p.memory_stride
         self.stride = p.stride
         self.topics = p.topics()
@@ -159,7 +155,8 @@ class Instruments:
             raise ValueError(f"step {step} fed twice (last fed {self._step})")
         put = self._queue.append
         channels, tel_stride, mem_stride = self._channels, self._tel_stride, self._mem_stride
-        b, w, tq, fl, dp = self._tel_cols
+        fl, dp = self._tel_cols
+        tel_fields = self._tel_fields
         base = self.stride
         for row in rows:
             if step % base:  # no channel samples at this step
@@ -173,7 +170,7 @@ class Instruments:
                         put((t, topic, value))
             if step % tel_stride == 0:
                 for frame in self.telemetry.sample(
-                        t, row[b], row[w] if w >= 0 else math.nan, row[tq],
+                        t, {f: row[c] for f, c in tel_fields},
                         row[fl] if fl >= 0 else math.inf,
                         row[dp] if dp >= 0 else self.params.depth):
                     for name, topic in self._tel_topics:

@@ -45,13 +45,9 @@ __all__ = ["AXIAL_COLUMN", "AXIAL_FIELDS", "HYDRAULIC_COLUMN", "HYDRAULIC_FIELDS
            "OUTPUT_FIELDS", "Commands", "DrillingOutputs", "HydraulicOutputs", "Outputs",
            "RigModel"]
 AXIAL_FIELDS = cp.AXIAL_FIELDS
-#: Column of every field in a row with axial dynamics (COLUMN, then AXIAL_FIELDS).
-AXIAL_COLUMN = {**{name: i for i, name in enumerate(OUTPUT_FIELDS)},
-                **{name: N_OUT + i for i, name in enumerate(AXIAL_FIELDS)}}
+AXIAL_COLUMN = cp.AXIAL_COLUMN
 HYDRAULIC_FIELDS = cp.HYDRAULIC_FIELDS
-#: Column of every field in a row with hydraulics (AXIAL_COLUMN, then HYDRAULIC_FIELDS).
-HYDRAULIC_COLUMN = {**AXIAL_COLUMN,
-                    **{name: cp.N_AXIAL_OUT + i for i, name in enumerate(HYDRAULIC_FIELDS)}}
+HYDRAULIC_COLUMN = cp.HYDRAULIC_COLUMN
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
-"""Surface sensors: what a rig's instruments make of the model's exact outputs (no ROS).
+"""Surface sensors: what the rig's surface sensors make of the model's exact outputs (no ROS).
 
-Each surface channel (hook load, string torque, top-drive speed, block position, and with
-hydraulics the standpipe pressure and the pumps' flow) samples its exact output at its own
+Each surface channel of :data:`drill_sim_ros.catalogue.SURFACE_CHANNELS` (hook load, string
+torque, top-drive speed, block position, and with hydraulics the standpipe pressure and the
+pumps' flow) samples its exact output at its own
 rate ``f = sensors.<channel>.rate_hz`` (dividing the physics ``rate_hz``, so every sample
 falls on a step), at t_j = j/f, and turns the value x_j into a reading in four stages:
 
@@ -29,38 +30,21 @@ from typing import Any
 
 import numpy as np
 
+from .. import catalogue
+from ..catalogue import Channel, whole_steps
 from ..paramspec import ParamSpec
-from .errors import ConfigError
 
-__all__ = ["CHANNEL_DEFAULTS", "SENSOR_PARAMETERS", "SURFACE_CHANNELS", "ChannelParams",
-           "NoiseSource", "SurfaceChannel", "filter_gain", "quantize", "whole_steps"]
+__all__ = ["SENSOR_PARAMETERS", "ChannelParams", "NoiseSource", "SurfaceChannel",
+           "filter_gain", "quantize"]
 
-#: Surface channels in order (their index seeds their noise): (name, unit, needs), where
-#: needs is "" (every rig), "axial" or "hydraulics".
-SURFACE_CHANNELS: tuple[tuple[str, str, str], ...] = (
-    ("hook_load", "N", "axial"),
-    ("string_torque", "N*m", ""),
-    ("top_drive_speed", "rad/s", ""),
-    ("block_position", "m", "axial"),
-    ("standpipe_pressure", "Pa", "hydraulics"),
-    ("flow_rate", "m^3/s", "hydraulics"),
-)
-#: Defaults per channel: (noise std, resolution, rate_hz, delay s, filter s), SI units; the
-#: sources are in docs/sensors.md.
-CHANNEL_DEFAULTS: dict[str, tuple[float, float, float, float, float]] = {
-    "hook_load": (2.0e3, 100.0, 50.0, 0.06, 0.1),
-    "string_torque": (200.0, 10.0, 50.0, 0.02, 0.05),
-    "top_drive_speed": (0.01, 0.001, 50.0, 0.02, 0.05),
-    "block_position": (5.0e-4, 1.0e-4, 50.0, 0.02, 0.0),
-    "standpipe_pressure": (2.0e4, 1.0e3, 50.0, 0.06, 0.1),
-    "flow_rate": (2.0e-4, 1.0e-5, 10.0, 0.5, 1.0),
-}
 #: Normal draws a channel's generator makes at a time (any fixed size keeps the sequence).
 NOISE_BLOCK = 256
 
 
-def _channel_specs(name: str, unit: str) -> tuple[ParamSpec, ...]:
-    noise, resolution, rate, delay, tau = CHANNEL_DEFAULTS[name]
+def _channel_specs(channel: Channel) -> tuple[ParamSpec, ...]:
+    name, unit = channel.name, channel.unit
+    noise, resolution, rate = channel.noise, channel.resolution, channel.rate_hz
+    delay, tau = channel.delay, channel.filter
     p = f"sensors.{name}"
     return (
         ParamSpec(f"{p}.noise", "double", noise, unit,
@@ -83,23 +67,13 @@ def _channel_specs(name: str, unit: str) -> tuple[ParamSpec, ...]:
 
 SENSOR_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("sensors.enabled", "bool", False, "",
-              "the rig's view: surface sensors, mud-pulse telemetry and the downhole memory "
+              "the rig's instruments: surface sensors, mud-pulse telemetry and the downhole memory "
               "on surface/*, downhole/* and downhole_memory/*", structural=True,
               read_only=True, scope="node"),
     ParamSpec("sensors.seed", "integer", 0, "", "sensors: seed of every noise generator",
               0, 2**31 - 1, structural=True, scope="node"),
-    *(spec for name, unit, _ in SURFACE_CHANNELS for spec in _channel_specs(name, unit)),
+    *(spec for channel in catalogue.SURFACE_CHANNELS for spec in _channel_specs(channel)),
 )
-
-
-def whole_steps(name: str, rate: float, physics_rate: float) -> int:
-    """Physics steps per sample of a rate that must divide ``physics_rate`` (ConfigError
-    naming ``name`` otherwise)."""
-    steps = round(physics_rate / rate)
-    if steps < 1 or abs(steps * rate - physics_rate) > 1e-9 * physics_rate:
-        raise ConfigError(name, f"must divide rate_hz = {physics_rate:g} Hz into whole steps, "
-                                f"got {rate:g}")
-    return steps
 
 
 def filter_gain(period: float, tau: float) -> float:

@@ -2,13 +2,14 @@
 
 A downhole tool samples the bit's exact channels at ``telemetry.sample_hz`` (dividing
 ``rate_hz``) and summarises them over frame windows. The frame is a list of values, each
-sent with a number of bits (``telemetry.frame``: ``name:bits,...``, see
-:data:`FRAME_VALUES`), plus ``telemetry.overhead_bits`` of synchronisation and parity. The
-bit budget B = overhead + sum of the bits is sent at R = ``telemetry.bit_rate`` bit/s, back
-to back, so the frame period is the transmission time rounded up to whole downhole
-samples, T_f = ceil(B·f_s/R)/f_s. Frame k summarises the samples in [k·T_f, (k+1)·T_f);
-at the window's end t_e the tool encodes it and sends it during [t_e, t_e + B/R]; the
-last bit reaches the surface one pressure-wave travel time later:
+sent with a number of bits (``telemetry.frame``: ``name:bits,...``, the values of
+:data:`drill_sim_ros.catalogue.FRAME_VALUES`, each a statistic of one exact field), plus
+``telemetry.overhead_bits`` of synchronisation and parity. The bit budget
+B = overhead + sum of the bits is sent at R = ``telemetry.bit_rate`` bit/s, back to back,
+so the frame period is the transmission time rounded up to whole downhole samples,
+T_f = ceil(B·f_s/R)/f_s. Frame k summarises the samples in [k·T_f, (k+1)·T_f); at the
+window's end t_e the tool encodes it and sends it during [t_e, t_e + B/R]; the last bit
+reaches the surface one pressure-wave travel time later:
 
     t_a = t_e + B/R + depth/c,
 
@@ -31,27 +32,19 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from ..catalogue import FRAME_VALUES, whole_steps
 from ..paramspec import ParamSpec
 from .errors import ConfigError
-from .sensors import whole_steps
 
-__all__ = ["FRAME_VALUES", "TELEMETRY_PARAMETERS", "Frame", "MudPulse", "TelemetryParams",
-           "decode", "encode", "parse_frame"]
+__all__ = ["TELEMETRY_PARAMETERS", "Frame", "MudPulse", "TelemetryParams", "decode",
+           "encode", "parse_frame"]
 
-#: Values a frame can carry: name -> (statistic over the window, needs, range parameter
-#: or None for [0, 2], unit). Speeds are the bit's (rad/s), wob the bit-rock axial force
-#: (N), torque the bit-rock torque (N·m), ssi the stick-slip index (max - min)/(2·mean) of
-#: the bit speed over the window (2, the top of its range, when the mean is not > 0).
-FRAME_VALUES: dict[str, tuple[str, str, str | None, str]] = {
-    "bit_speed_avg": ("mean", "", "telemetry.speed_max", "rad/s"),
-    "bit_speed_min": ("min", "", "telemetry.speed_max", "rad/s"),
-    "bit_speed_max": ("max", "", "telemetry.speed_max", "rad/s"),
-    "wob": ("mean", "axial", "telemetry.wob_max", "N"),
-    "torque": ("mean", "", "telemetry.torque_max", "N*m"),
-    "ssi": ("ssi", "", None, ""),
-}
+#: The values a frame can carry by name. Speeds are the bit's (rad/s), wob the bit-rock
+#: axial force (N), torque the bit-rock torque (N·m), ssi the stick-slip index of the bit
+#: speed over the window (2, the top of its range, when the mean is not > 0).
+VALUES = {v.name: v for v in FRAME_VALUES}
 SSI_RANGE = 2.0
-DEFAULT_FRAME = "bit_speed_avg:8,bit_speed_min:8,bit_speed_max:8,wob:10,torque:10,ssi:6"
+DEFAULT_FRAME = ",".join(f"{v.name}:{v.bits}" for v in FRAME_VALUES)
 MAX_BITS = 32
 
 
@@ -92,9 +85,9 @@ def parse_frame(text: str, axial: bool = True) -> tuple[tuple[str, int], ...]:
     out: list[tuple[str, int]] = []
     for item in text.split(","):
         name, sep, bits = item.strip().partition(":")
-        if not sep or name not in FRAME_VALUES:
+        if not sep or name not in VALUES:
             raise ConfigError("telemetry.frame", f"expected name:bits with a name among "
-                                                 f"{', '.join(FRAME_VALUES)}, got {item!r}")
+                                                 f"{', '.join(VALUES)}, got {item!r}")
         try:
             count = int(bits)
         except ValueError:
@@ -104,7 +97,7 @@ def parse_frame(text: str, axial: bool = True) -> tuple[tuple[str, int], ...]:
                                                  f"got {bits!r}")
         if any(name == n for n, _ in out):
             raise ConfigError("telemetry.frame", f"{name} is listed twice")
-        if FRAME_VALUES[name][1] == "axial" and not axial:
+        if VALUES[name].needs == "axial" and not axial:
             continue
         out.append((name, count))
     if not out:
@@ -132,6 +125,7 @@ class TelemetryParams:
 
     frame: tuple[tuple[str, int], ...]
     ranges: tuple[float, ...]  # the top of each frame value's range (the bottom is 0)
+    fields: tuple[str, ...]  # the exact output fields the frame's values are statistics of
     bit_rate: float
     bits: int  # B, the frame's bit budget
     sample_hz: float
@@ -163,9 +157,11 @@ class TelemetryParams:
                 raise ConfigError("telemetry.wave_speed", "must be > 0 with mud.density 0 "
                                                           "(no mud to carry the pulses)")
             wave = math.sqrt(v["mud.bulk_modulus"] / v["mud.density"])
-        ranges = tuple(SSI_RANGE if FRAME_VALUES[n][2] is None else v[FRAME_VALUES[n][2]]
+        ranges = tuple(SSI_RANGE if VALUES[n].range is None else v[VALUES[n].range]
                        for n, _ in frame)
-        return cls(frame=frame, ranges=ranges, bit_rate=rate, bits=bits, sample_hz=f_s,
+        fields = tuple(dict.fromkeys(VALUES[n].field for n, _ in frame))
+        return cls(frame=frame, ranges=ranges, fields=fields, bit_rate=rate, bits=bits,
+                   sample_hz=f_s,
                    stride=stride, samples_per_frame=max(1, math.ceil(bits * f_s / rate
                                                                      - 1e-9)),
                    wave_speed=wave, min_flow_rate=v["telemetry.min_flow_rate"])
@@ -202,26 +198,35 @@ class MudPulse:
 
     def _reset_window(self) -> None:
         self._n = 0
-        self._sum = self._wob = self._torque = 0.0
-        self._lo, self._hi = math.inf, -math.inf
+        fields = self.params.fields
+        self._sum = dict.fromkeys(fields, 0.0)
+        self._lo = dict.fromkeys(fields, math.inf)
+        self._hi = dict.fromkeys(fields, -math.inf)
+
+    def _statistic(self, value: str) -> float:
+        """A frame value's statistic over the window (see FrameValue)."""
+        spec = VALUES[value]
+        f = spec.field
+        mean = self._sum[f] / self._n
+        if spec.statistic == "mean":
+            return mean
+        if spec.statistic == "min":
+            return self._lo[f]
+        if spec.statistic == "max":
+            return self._hi[f]
+        return (self._hi[f] - self._lo[f]) / (2.0 * mean) if mean > 0.0 else SSI_RANGE
 
     def _summary(self) -> dict[str, float]:
-        n = self._n
-        mean = self._sum / n
-        stats = {"mean": mean, "min": self._lo, "max": self._hi,
-                 "ssi": (self._hi - self._lo) / (2.0 * mean) if mean > 0.0 else SSI_RANGE}
         out = {}
         for (name, bits), high in zip(self.params.frame, self.params.ranges, strict=True):
-            stat = FRAME_VALUES[name][0]
-            raw = (self._wob / n if name == "wob" else self._torque / n if name == "torque"
-                   else stats[stat])
-            out[name] = decode(encode(raw, high, bits), high, bits)
+            out[name] = decode(encode(self._statistic(name), high, bits), high, bits)
         return out
 
-    def sample(self, t: float, bit_speed: float, wob: float, torque: float, flow: float,
+    def sample(self, t: float, channels: dict[str, float], flow: float,
                depth: float) -> list[Frame]:
-        """One downhole sample at time ``t`` (s): bit speed (rad/s), WOB (N), torque on bit
-        (N·m), pump flow (m³/s; inf without hydraulics), bit depth (m)."""
+        """One downhole sample at time ``t`` (s): ``channels`` the exact value of each of
+        ``params.fields`` (SI), the pumps' flow (m³/s; inf without hydraulics), the bit
+        depth (m)."""
         p = self.params
         if self._sending is not None:  # the frame on its way up
             t_e, d, values = self._sending
@@ -241,11 +246,12 @@ class MudPulse:
             self._reset_window()
         self._index += 1
         self._n += 1
-        self._sum += bit_speed
-        self._wob += wob
-        self._torque += torque
-        self._lo = min(self._lo, bit_speed)
-        self._hi = max(self._hi, bit_speed)
+        total, lo, hi = self._sum, self._lo, self._hi
+        for f in self.params.fields:
+            x = channels[f]
+            total[f] += x
+            lo[f] = min(lo[f], x)
+            hi[f] = max(hi[f], x)
         out = []
         while self._flight and self._flight[0].arrival <= t + 1e-9:
             f = self._flight.pop(0)

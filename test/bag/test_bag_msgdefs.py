@@ -10,12 +10,12 @@ from pathlib import Path
 
 import pytest
 
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 from drill_sim_ros.bag import UnknownMessageTypeError, msgdefs
 
 ROOT = Path(__file__).resolve().parents[2]
 CARRIED = msgdefs.CARRIED
-WRITTEN = (topics.FLOAT64, topics.JOINT_STATE, topics.CLOCK)
+WRITTEN = (catalogue.FLOAT64, catalogue.JOINT_STATE, catalogue.CLOCK)
 NESTED = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")
 SEP = "\n" + "=" * 80 + "\n"
 
@@ -64,8 +64,8 @@ def test_float64_has_no_dependencies():
 
 
 def test_clock_nests_time():
-    assert msgdefs.message_definition(topics.CLOCK) == (
-        _carried(topics.CLOCK) + SEP + "MSG: builtin_interfaces/Time\n"
+    assert msgdefs.message_definition(catalogue.CLOCK) == (
+        _carried(catalogue.CLOCK) + SEP + "MSG: builtin_interfaces/Time\n"
         + _carried("builtin_interfaces/msg/Time"))
 
 

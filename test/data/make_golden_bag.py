@@ -25,14 +25,14 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 from drill_sim_ros.nodes.recorder import RecorderNode
 from drill_sim_ros.nodes.rig import RigNode
 
 HERE = Path(__file__).resolve().parent
 
 
-OUTPUTS = ["/" + name for name in topics.SCALAR_TOPICS] + ["/joint_states"]
+OUTPUTS = ["/" + name for name in catalogue.SCALAR_TOPICS] + ["/joint_states"]
 TOPICS = ["/cmd_speed", *OUTPUTS]
 PERIOD_NS = 10_000_000
 

@@ -16,7 +16,7 @@ from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64
 
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 from drill_sim_ros.bag import api
 from drill_sim_ros.bag.reader import BagReader
 
@@ -202,7 +202,7 @@ rig:
     lockstep: true
     publish_clock: true
 """
-OUTPUTS = tuple("/" + name for name in topics.SCALAR_TOPICS)
+OUTPUTS = tuple("/" + name for name in catalogue.SCALAR_TOPICS)
 
 
 @pytest.mark.skipif(not RIG.exists(), reason="rig not installed")

@@ -16,7 +16,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 from drill_sim_ros.bag.reader import BagReader
 from drill_sim_ros.nodes.main import make_executor
 from drill_sim_ros.nodes.replay import ReplayNode
@@ -24,7 +24,7 @@ from drill_sim_ros.nodes.rig import RigNode
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 GOLDEN = DATA / "golden_lockstep"
-FLOATS = tuple("/" + name for name in topics.SCALAR_TOPICS)
+FLOATS = tuple("/" + name for name in catalogue.SCALAR_TOPICS)
 TIMEOUT = 120.0
 
 

@@ -10,7 +10,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64
 
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 from drill_sim_ros.paramfile import load_param_file
 from drill_sim_ros.physics import AXIAL_COLUMN, Commands, RigConfig, RigModel
 
@@ -23,7 +23,7 @@ class Drilling(LockstepRig):
     """A lockstep rig on the vertical-well preset and a probe of its drilling topics."""
 
     def __init__(self, **changes):
-        super().__init__(PRESET, topics.AXIAL_TOPICS,
+        super().__init__(PRESET, catalogue.AXIAL_TOPICS,
                          ("cmd_speed", "cmd_wob", "cmd_block_speed"), **changes)
         self.diags = []
         self.probe.create_subscription(DiagnosticArray, "/diagnostics", self.diags.append, QOS)
@@ -52,7 +52,7 @@ def test_drilling_topics_follow_the_model_in_lockstep(drilling):
     assert list(js.position) == [rows[-1, c[f]] for f in ("top_drive_angle", "bit_angle",
                                                             "block_position", "bit_depth")]
     assert list(js.effort)[2:] == [rows[-1, c["hook_load"]], rows[-1, c["wob"]]]
-    for topic, field in topics.AXIAL_TOPICS.items():
+    for topic, field in catalogue.AXIAL_TOPICS.items():
         assert np.array_equal(h.values[topic][-100:], rows[:, c[field]]), topic
     assert h.values["block_position"][-1] == pytest.approx(0.2, rel=1e-12)
 

@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 from std_msgs.msg import Float64
 
-from drill_sim_ros import diagnostics, topics
+from drill_sim_ros import catalogue, diagnostics
 from drill_sim_ros.paramfile import load_param_file
 from drill_sim_ros.physics import HYDRAULIC_COLUMN, Commands, RigConfig, RigModel
 
 from .lockstep_rig import LockstepRig
 
 PRESET = load_param_file(Path(__file__).parents[2] / "config" / "drilling_motor.yaml")
-NEW_TOPICS = {**topics.HYDRAULIC_TOPICS, **topics.MOTOR_TOPICS}
+NEW_TOPICS = {**catalogue.HYDRAULIC_TOPICS, **catalogue.MOTOR_TOPICS}
 
 
 class MotorRig(LockstepRig):

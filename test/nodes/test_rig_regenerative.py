@@ -11,7 +11,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 from drill_sim_ros.paramfile import load_param_file
 from drill_sim_ros.physics import AXIAL_COLUMN, Commands, RigConfig, RigModel
 
@@ -26,7 +26,7 @@ class Regenerative(LockstepRig):
     """A lockstep rig on the regenerative preset and a probe of its outputs."""
 
     def __init__(self):
-        super().__init__(PRESET, topics.AXIAL_TOPICS, ("cmd_block_speed",))
+        super().__init__(PRESET, catalogue.AXIAL_TOPICS, ("cmd_block_speed",))
         self.reset = self.probe.create_client(Trigger, "/rig/reset")
 
     def run(self, n):
@@ -45,7 +45,7 @@ class Regenerative(LockstepRig):
         assert self.spin_until(lambda: all(len(v) == len(self.joints)
                                            for v in self.values.values()))
         return [(_stamp(m), *m.position, *m.velocity, *m.effort,
-                 *(self.values[t][k] for t in topics.AXIAL_TOPICS))
+                 *(self.values[t][k] for t in catalogue.AXIAL_TOPICS))
                 for k, m in enumerate(self.joints) if k >= start and _stamp(m) > 0]
 
 
@@ -75,7 +75,7 @@ def test_reset_restores_the_cut_surface_bit_for_bit(regenerative):
 
     # The run exercises the surface: the blades cut below the initial bottom, the bit
     # bounces off it and lands on it again, and the surface they left is not flat.
-    c = {t: 1 + 3 * 4 + i for i, t in enumerate(topics.AXIAL_TOPICS)}  # tuple positions
+    c = {t: 1 + 3 * 4 + i for i, t in enumerate(catalogue.AXIAL_TOPICS)}  # tuple positions
     hole = np.array([row[c["hole_depth"]] for row in first])
     wob = np.array([row[c["wob"]] for row in first])
     assert hole[-1] > PRESET["well.hole_depth"] + 2e-3 and np.all(np.diff(hole) >= 0.0)

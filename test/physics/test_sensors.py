@@ -89,7 +89,8 @@ def run_pulse(params, seconds, speed, flow=lambda t: 1.0, depth=3000.0):
     frames = []
     for i in range(round(seconds * params.sample_hz)):
         t = i / params.sample_hz
-        frames += pulse.sample(t, speed(t), 6.0e4, 1.5e4, flow(t), depth)
+        channels = {"bit_speed": speed(t), "wob": 6.0e4, "friction_torque": 1.5e4}
+        frames += pulse.sample(t, channels, flow(t), depth)
     return pulse, frames
 
 

@@ -3,7 +3,7 @@ cycles, and each layer imports only what it may.
 
 Every import counts: at module level, inside functions and under ``TYPE_CHECKING``. An edge
 goes to the module named (``from .physics import RigConfig`` to ``drill_sim_ros.physics``,
-``from .. import topics`` to ``drill_sim_ros.topics``); the parent packages that Python
+``from .. import catalogue`` to ``drill_sim_ros.catalogue``); the parent packages that Python
 loads on the way are left out of the cycle check, since every submodule has them.
 """
 
@@ -23,7 +23,7 @@ PACKAGE = "drill_sim_ros"
 #: WITS feed take their parameter vocabulary from paramspec; the bag writer names the
 #: package's version (the root ``__init__``, which holds only that) in each MCAP header.
 SELF_CONTAINED = {
-    "drill_sim_ros.physics": {"drill_sim_ros.paramspec"},
+    "drill_sim_ros.physics": {"drill_sim_ros.paramspec", "drill_sim_ros.catalogue"},
     "drill_sim_ros.bag": {"drill_sim_ros"},
     "drill_sim_ros.wits": {"drill_sim_ros.paramspec"},
 }
@@ -145,7 +145,7 @@ def test_the_walk_sees_the_package():
     graph = _graph()
     assert "drill_sim_ros.physics.config" in graph["drill_sim_ros.rig_parameters"]
     assert "drill_sim_ros.physics" in graph["drill_sim_ros.nodes.rig"]
-    assert "drill_sim_ros.topics" in graph["drill_sim_ros.nodes.rig"]  # from .. import topics
+    assert "drill_sim_ros.catalogue" in graph["drill_sim_ros.nodes.rig"]  # from .. import catalogue
 
 
 def test_the_cycle_check_finds_a_cycle():

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pytest
 
-from drill_sim_ros import topics
+from drill_sim_ros import catalogue
 
 from .distributions import closure, link_distribution, setup_kwargs
 
@@ -133,8 +133,8 @@ def test_drill_sim_simulate_writes_a_bag_rosbags_reads(installed, tmp_path):
     _simulate([str(prefix / "bin" / "drill-sim")], source, bag)
 
     rows = DURATION * RECORD_RATE + 1  # t = 0 and every 10 ms
-    expected = {"/" + name: topics.FLOAT64 for name in topics.SCALAR_TOPICS}
-    expected["/joint_states"] = topics.JOINT_STATE
+    expected = {"/" + name: catalogue.FLOAT64 for name in catalogue.SCALAR_TOPICS}
+    expected["/joint_states"] = catalogue.JOINT_STATE
     counts, last = Counter(), None
     with AnyReader([bag]) as reader:
         assert {c.topic: c.msgtype for c in reader.connections} == expected
@@ -144,7 +144,7 @@ def test_drill_sim_simulate_writes_a_bag_rosbags_reads(installed, tmp_path):
             if conn.topic == "/joint_states":
                 last = message
     assert counts == {topic: rows for topic in expected}
-    assert list(last.name) == list(topics.JOINT_NAMES)
+    assert list(last.name) == list(catalogue.JOINT_NAMES)
     assert (last.header.stamp.sec, last.header.stamp.nanosec) == (DURATION, 0)
 
     # the same schemas, type hashes, QoS and messages as the dev venv (with ROS 2) writes
