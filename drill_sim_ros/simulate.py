@@ -18,6 +18,7 @@ import numpy as np
 from . import catalogue
 from .bag import cdr, msgdefs
 from .bag.qos import publisher_profile
+from .catalogue import whole_steps
 from .physics import AXIAL_COLUMN, COLUMN, HYDRAULIC_COLUMN, RigConfig, RigModel
 from .physics.batch import drilling_metrics, window_samples
 from .physics.errors import ConfigError
@@ -152,11 +153,7 @@ def record_stride(config: RigConfig, record_rate: float) -> int:
     if not (math.isfinite(record_rate) and 0.0 < record_rate <= rate):
         raise ConfigError("--record-rate", f"must be in (0, rate_hz = {rate:g}] Hz, "
                                            f"got {record_rate:g}")
-    every = round(rate / record_rate)
-    if abs(every * record_rate - rate) > 1e-9 * rate:
-        raise ConfigError("--record-rate", f"must divide rate_hz = {rate:g} Hz evenly, "
-                                           f"got {record_rate:g}")
-    return every
+    return whole_steps("--record-rate", record_rate, rate)
 
 
 def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,

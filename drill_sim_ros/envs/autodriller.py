@@ -11,6 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..catalogue import METRIC_RATE
 from ..paramfile import load_param_file
 from ..physics import AXIAL_COLUMN, Commands, RigModel
 from ..physics.errors import ConfigError, StateError
@@ -25,7 +26,6 @@ __all__ = ["OBSERVED", "AutoDrillerEnv", "preset_path"]
 OBSERVED = ("hook_load", "wob", "string_torque", "top_drive_speed", "rop", "depth")
 _TRACES = (("rop", "ROP (m/s)"), ("wob", "WOB (N)"), ("bit_speed", "bit speed (rad/s)"),
            ("string_torque", "surface torque (N·m)"))
-METRIC_RATE = 100.0  # Hz, rows per control period for the rewards
 
 
 def preset_path(name: str) -> Path:

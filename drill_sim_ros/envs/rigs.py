@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from ..catalogue import METRIC_RATE
 from ..control.policy import ActionMap, ObservationSpec, ObservationWindow
 from ..paramfile import load_param_file
 from ..physics import COLUMN, RigConfig, RigModel
@@ -34,9 +35,6 @@ __all__ = ["PAPER_WOB", "Randomization", "TorsionalRigs", "rig_config"]
 #: give Table 1's Ma = 57950 N·m and M0 = 37000 N·m.
 PAPER_WOB = {"friction.bit_radius": 0.108, "friction.static_coefficient": 0.8,
              "friction.coulomb_coefficient": 0.5108, "friction.wob": 670718.0}
-#: Rows per control period for the rewards and metrics: 100 Hz, ``drill-sim simulate``'s
-#: default record rate.
-METRIC_RATE = 100.0
 
 
 @dataclass(frozen=True)

@@ -13,11 +13,11 @@ import math
 from collections.abc import Callable
 from typing import Any
 
+from ..catalogue import whole_steps
 from ..control.controller import Settings
 from ..control.loop import closed_loop
 from ..physics.batch import case_metrics, pair_metrics
 from ..physics.config import RigConfig
-from ..physics.errors import ConfigError
 from .spec import Sweep, case_inputs
 
 __all__ = ["DRILLING_METRICS", "METRICS", "metric_names", "run_case", "run_chunk"]
@@ -103,11 +103,8 @@ def _inputs(sweep: Sweep, case: dict[str, Any]) -> tuple[RigConfig, Callable | N
     if ctl is None:
         return config, None
     settings = Settings.from_values(ctl)
-    every = round(config.rate_hz / settings["control_rate_hz"])
-    if every < 1 or abs(every * settings["control_rate_hz"] - config.rate_hz) > \
-            1e-9 * config.rate_hz:
-        raise ConfigError("controller.control_rate_hz",
-                          f"must divide rate_hz = {config.rate_hz:g} Hz")
+    every = whole_steps("controller.control_rate_hz", settings["control_rate_hz"],
+                        config.rate_hz)
     values = settings.values
 
     def loop(model, duration):
