@@ -70,11 +70,14 @@ R_b = 6.79e6 N·s/m, drill-off time 23.8 s, mu_T = 0.09 m, and a motor of
 c_P = 415 Pa/(N·m) (0.0189 m³/rev at 80 %).
 
 **WOB source.** ``wob_source: wob`` takes the rig's ``wob``; ``hook_load`` does what a
-real auto-driller does: W = H_off - H with H the hook load (N) and H_off the first hook
-load seen after engaging (``reset``, or ``zero_off_bottom``), so engage it off bottom (at
-engagement the load on the bit counts as zero). Any missing measurement (NaN) that an
-active loop needs makes the demand 0: the block decelerates to rest and resumes when the
-measurements come back.
+real auto-driller does: W = H_off - H with H the hook load (N) and H_off the off-bottom
+hook load by the driller's rule (:class:`drill_sim_ros.surface_wob.SurfaceWob`: the mean
+over ``surface_wob.ZERO_TIME`` s with the string rotating steadily and the block held
+still), taken after engaging (``reset``) and again on ``zero_off_bottom``. While it is
+being taken W is unknown, so the auto-driller holds the block: engage it (or ask for the
+zero) off bottom, with the pumps at their drilling rate. Any missing measurement (NaN)
+that an active loop needs makes the demand 0: the block decelerates to rest and resumes
+when the measurements come back.
 """
 
 from __future__ import annotations
@@ -83,6 +86,7 @@ import math
 from typing import Any, Protocol
 
 from ..paramspec import ParamSpec
+from ..surface_wob import SurfaceWob
 from .laws import Measurements, RampLimiter
 
 __all__ = ["AUTODRILLER_NAMES", "AUTODRILLER_PARAMETERS", "GAIN_NAMES", "HOIST_MODES", "LOOPS",
@@ -108,7 +112,7 @@ AUTODRILLER_PARAMETERS: tuple[ParamSpec, ...] = (
        "autodriller: weight on bit setpoint W_sp", 0.0, 1.0e7),
     _p("wob_source", "string", "wob", "",
        "autodriller: WOB from the rig's wob or from hook_load (off-bottom hook "
-       "load at engagement - hook load)", choices=WOB_SOURCES),
+       "load taken after engaging - hook load)", choices=WOB_SOURCES),
     _p("rop_limit", "double", 0.01, "m/s",
        "autodriller: rate of penetration limit (0.01 m/s = 36 m/h)", 1.0e-5, 0.1),
     _p("torque_limit_autodriller", "double", 25.0e3, "N*m",
@@ -179,26 +183,33 @@ class AutoDriller:
 
     def reset(self) -> None:
         """Disengage: the next update engages afresh, from the measured block speed (0 if
-        unknown), with the off-bottom hook load and standpipe pressure taken from the next
-        ones seen."""
+        unknown), with the off-bottom hook load taken by the driller's rule and the
+        off-bottom standpipe pressure from the next one seen."""
         self._t: float | None = None
         self.states = dict.fromkeys(LOOPS, 0.0)  # F_i, m/s
         self.demand = 0.0  # s, m/s: the selected demand after the speed limit
         self.limiting: str | None = None
         self._saturated = False  # the selected loop asked for more than the speed limit
-        self.off_bottom_hook_load = math.nan  # N, H_off
+        self.hook_zero = SurfaceWob()  # H_off, N
         self.off_bottom_pressure = math.nan  # Pa, SPP_off
         self.filtered = dict.fromkeys(LOOPS, math.nan)  # each loop's filtered variable
         self._pressure_error = math.nan  # Pa, the low-pass of the ΔP loop's raw error
 
+    @property
+    def off_bottom_hook_load(self) -> float:
+        """H_off, N (NaN before the first zero)."""
+        return self.hook_zero.zero
+
     def zero_off_bottom(self, m: Measurements) -> None:
-        """Take the hook load and standpipe pressure of ``m`` as the off-bottom ones (the
-        zero of the hook-load WOB and of the differential pressure); a value not yet
-        measured (NaN) keeps its zero. ValueError if neither is known."""
+        """The driller's button, pressed off bottom: take the standpipe pressure of ``m`` as
+        the off-bottom one (the zero of the differential pressure) and the off-bottom hook
+        load again by the driller's rule (with ``wob_source: hook_load`` the block is held
+        while it is taken); a value not yet measured (NaN) keeps its zero. ValueError if
+        neither is known."""
         if not (math.isfinite(m.hook_load) or math.isfinite(m.standpipe_pressure)):
             raise ValueError("no hook_load or standpipe_pressure measured yet")
         if math.isfinite(m.hook_load):
-            self.off_bottom_hook_load = m.hook_load
+            self.hook_zero.request()
         if math.isfinite(m.standpipe_pressure):
             self.off_bottom_pressure = m.standpipe_pressure
 
@@ -214,10 +225,10 @@ class AutoDriller:
         return LOOPS if self.delta_p_target() is not None else LOOPS[:3]
 
     def measured_wob(self, m: Measurements) -> float:
-        """W, N, from the chosen ``wob_source`` (NaN while unknown)."""
+        """W, N, from the chosen ``wob_source`` (NaN while unknown or being zeroed)."""
         if self.settings["wob_source"] == "wob":
             return m.wob
-        return self.off_bottom_hook_load - m.hook_load
+        return math.nan if self.hook_zero.zeroing else self.hook_zero.wob(m.hook_load)
 
     def measured_delta_p(self, m: Measurements) -> float:
         """P = SPP - SPP_off, Pa (NaN while unknown)."""
@@ -290,8 +301,9 @@ class AutoDriller:
         else:
             h = t - self._t
         self._t = t
-        if math.isnan(self.off_bottom_hook_load) and math.isfinite(m.hook_load):
-            self.off_bottom_hook_load = m.hook_load
+        # off bottom by the procedure; still: the block held at rest by the auto-driller
+        self.hook_zero.sample(t, m.hook_load, off_bottom=True, speed=m.top_drive_speed,
+                              block_speed=self._ramp.value)
         if math.isnan(self.off_bottom_pressure) and math.isfinite(m.standpipe_pressure):
             self.off_bottom_pressure = m.standpipe_pressure
         active = self.active()

@@ -2,7 +2,7 @@
 
 The controller sees the rig's outputs every ``every`` physics steps (10 ms at the paper's
 1 kHz by default, the node's 100 Hz), as it would over topics, and its command holds until
-the next update. With ``measurements: surface`` it sees the rig's view instead: the
+the next update. With ``measurements: surface`` it sees the rig's instruments instead: the
 instruments' readings up to each update (``sensors.enabled`` on the rig), through the
 same ``SurfaceEstimator`` as the controller node.
 """
@@ -52,22 +52,22 @@ def closed_loop(duration: float, settings: Mapping[str, Any] | None = None,
     axial = model.config.axial is not None
     rows = np.empty((n, model.width + (2 if axial else 1)))
     out = np.array(model.outputs())
-    view = estimator = None
+    instruments = estimator = None
     if ctl.settings["measurements"] == "surface":
         if model.config.sensors is None:
             raise ValueError("measurements surface needs sensors.enabled: true on the rig")
-        view = Instruments(model.config)
-        view.start(out, model.step_count)
+        instruments = Instruments(model.config)
+        instruments.start(out, model.step_count)
         estimator = SurfaceEstimator(ctl.settings["surface.speed_window"],
                                      ctl.settings["surface.on_bottom_wob"])
     for k in range(n):
         t = float(out[0])  # time
         while pending and pending[0][0] <= t + 1e-9:
             ctl.configure(Settings.from_values(pending.pop(0)[1], base=ctl.settings))
-        if view is None:
+        if instruments is None:
             meas = _measurements(out, axial, pressure)
         else:
-            taken = view.take(t)
+            taken = instruments.take(t)
             for stamp, topic, value in taken:
                 estimator.on_message(topic, stamp, value)
             if readings is not None:
@@ -76,8 +76,8 @@ def closed_loop(duration: float, settings: Mapping[str, Any] | None = None,
         cmd = ctl.update(t, meas)
         block = ctl.update_hoist(t, meas) if axial else None
         model.command(Commands(speed_setpoint=cmd, block_speed=block))
-        out = (model.run(every, every=every) if view is None
-               else view.run(model, every, every))[-1]
+        out = (model.run(every, every=every) if instruments is None
+               else instruments.run(model, every, every))[-1]
         rows[k, : model.width] = out
         rows[k, model.width] = cmd
         if axial:

@@ -5,7 +5,7 @@ The controller's ``measurements`` parameter chooses:
 - ``exact``: the rig's exact topics (``string_torque``, ``top_drive_speed``,
   ``motor_torque``, ``hook_load``, ``wob``, ``rop``, ``block_speed``,
   ``standpipe_pressure``);
-- ``surface``: only the rig's view (``sensors.enabled``): the surface sensors
+- ``surface``: only the rig's instruments (``sensors.enabled``): the surface sensors
   ``surface/string_torque``, ``surface/top_drive_speed``, ``surface/hook_load``,
   ``surface/standpipe_pressure``, the mud-pulse frames' ``downhole/wob`` (the auto-driller's
   WOB with ``wob_source: wob``, seconds old), and, from ``surface/block_position`` as rig
@@ -14,10 +14,13 @@ The controller's ``measurements`` parameter chooses:
 :class:`SurfaceEstimator` derives those two. The block speed is the slope of the block
 position over the last ``surface.speed_window`` seconds,
 v = (z(t) - z(t - T_w))/(t - t_first) over the samples in the window. The ROP is that
-block speed while the bit is on bottom and 0 off bottom; on bottom means the surface WOB,
-the first hook load seen (the string hanging off bottom) less the hook load, is above
-``surface.on_bottom_wob``. Start the controller with the bit off bottom, as a driller zeroes
-the hook load there.
+block speed while the bit is on bottom and 0 off bottom; on bottom means the surface WOB
+(:class:`drill_sim_ros.surface_wob.SurfaceWob`: the off-bottom hook load by the driller's
+rule less the hook load) is above ``surface.on_bottom_wob``. Start the controller with the
+bit off bottom, as a driller zeroes the hook load there.
+
+The topics are those of the catalogue's channels (:mod:`drill_sim_ros.catalogue`) that
+name a measurement.
 """
 
 from __future__ import annotations
@@ -27,21 +30,21 @@ from collections import deque
 from dataclasses import fields
 from typing import Any
 
+from .. import catalogue
 from ..paramspec import ParamSpec
+from ..surface_wob import SurfaceWob
 from .laws import Measurements
 
 __all__ = ["MEASUREMENT_PARAMETERS", "MEASUREMENT_SOURCES", "SURFACE_TOPICS",
            "SurfaceEstimator", "topics_for"]
 
 MEASUREMENT_SOURCES = ("exact", "surface")
-#: ``surface``: the topic each measurement comes from (block_speed and rop are derived
-#: from surface/block_position; motor_torque has no surface channel).
+#: ``surface``: the topic each measurement comes from, the surface channels' and the
+#: telemetry frame's (block_speed and rop are derived from surface/block_position;
+#: motor_torque has no surface channel).
 SURFACE_TOPICS: dict[str, str] = {
-    "string_torque": "surface/string_torque",
-    "top_drive_speed": "surface/top_drive_speed",
-    "hook_load": "surface/hook_load",
-    "standpipe_pressure": "surface/standpipe_pressure",
-    "wob": "downhole/wob",
+    **{c.measurement: c.topic for c in catalogue.SURFACE_CHANNELS if c.measurement},
+    **{v.measurement: f"downhole/{v.name}" for v in catalogue.FRAME_VALUES if v.measurement},
 }
 BLOCK_POSITION = "surface/block_position"
 
@@ -53,7 +56,8 @@ def _p(*args: Any, **kw: Any) -> ParamSpec:
 MEASUREMENT_PARAMETERS: tuple[ParamSpec, ...] = (
     _p("measurements", "string", "exact", "",
        "what the laws read: exact (the rig's exact topics) or surface (surface/* and "
-       "downhole/* only, the rig's sensors.enabled view)", choices=MEASUREMENT_SOURCES),
+       "downhole/* only, the rig's sensors.enabled instruments)",
+       choices=MEASUREMENT_SOURCES),
     _p("surface.speed_window", "double", 1.0, "s",
        "surface: window of the block speed from surface/block_position", 0.01, 100.0),
     _p("surface.on_bottom_wob", "double", 10.0e3, "N",
@@ -74,7 +78,7 @@ def topics_for(measured: tuple[str, ...], source: str) -> dict[str, str]:
 
 
 class SurfaceEstimator:
-    """Measurements from the rig's view: ``on_message(topic, t, value)`` for each reading
+    """Measurements from the rig's instruments: ``on_message(topic, t, value)`` for each reading
     (t the time it is read, s), ``measurements()`` the latest, ``received[name]`` how many
     of each measurement arrived."""
 
@@ -84,7 +88,7 @@ class SurfaceEstimator:
         self.values = {f.name: math.nan for f in fields(Measurements)}
         self.received = dict.fromkeys(self.values, 0)
         self._positions: deque[tuple[float, float]] = deque()
-        self.off_bottom_hook_load = math.nan
+        self.hook_zero = SurfaceWob()
 
     def on_message(self, topic: str, t: float, value: float) -> None:
         """Take one reading of a surface/* or downhole/* topic (others are ignored)."""
@@ -95,8 +99,10 @@ class SurfaceEstimator:
             if source == topic:
                 self.values[name] = value
                 self.received[name] += 1
-                if name == "hook_load" and math.isnan(self.off_bottom_hook_load):
-                    self.off_bottom_hook_load = value
+                if name == "hook_load":  # off bottom by the procedure
+                    self.hook_zero.sample(t, value, off_bottom=True,
+                                          speed=self.values["top_drive_speed"],
+                                          block_speed=self.values["block_speed"])
                 return
 
     def _on_position(self, t: float, z: float) -> None:
@@ -108,7 +114,7 @@ class SurfaceEstimator:
         speed = (z - z0) / (t - t0) if t > t0 else math.nan
         if math.isnan(speed):
             return
-        wob = self.off_bottom_hook_load - self.values["hook_load"]
+        wob = self.hook_zero.wob(self.values["hook_load"])
         on_bottom = wob > self.on_bottom_wob
         self.values["block_speed"] = speed
         self.values["rop"] = max(speed, 0.0) if on_bottom else 0.0

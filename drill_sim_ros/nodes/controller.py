@@ -140,7 +140,8 @@ class ControllerNode(Node):
 
     def _on_zero_off_bottom(self, request: Trigger.Request,
                             response: Trigger.Response) -> Trigger.Response:
-        """Take the latest standpipe pressure and hook load as the off-bottom ones."""
+        """Take the latest standpipe pressure as the off-bottom one and the off-bottom hook
+        load again by the driller's rule."""
         if self.settings["hoist_mode"] == "none":
             response.success = False
             response.message = "the auto-driller is not engaged (hoist_mode none)"
@@ -153,8 +154,9 @@ class ControllerNode(Node):
             return response
         hoist = self.controller.hoist
         response.success = True
-        response.message = (f"off-bottom standpipe pressure {hoist.off_bottom_pressure:.6g} Pa, "
-                            f"hook load {hoist.off_bottom_hook_load:.6g} N")
+        response.message = (f"off-bottom standpipe pressure {hoist.off_bottom_pressure:.6g} Pa; "
+                            f"taking the off-bottom hook load over "
+                            f"{hoist.hook_zero.zero_time:g} s, the block held")
         return response
 
     def _start_timer(self) -> None:

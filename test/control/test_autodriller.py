@@ -14,6 +14,7 @@ import math
 import pytest
 
 from drill_sim_ros.control import Controller, Measurements, Settings
+from drill_sim_ros.surface_wob import ZERO_TIME
 
 K_EFF = 3.0e5  # N/m
 R_B = 2.0e7  # N·s/m, drilling resistance dWOB/dROP
@@ -128,23 +129,37 @@ def test_a_limit_takes_over_when_it_binds_and_hands_back_without_windup(name, li
     assert all(abs(r[2] - 1.0e5) < 2.0e3 for r in between(rows, 550.0))
 
 
-def test_hook_load_source_gives_the_wob_source_result():
+def test_hook_load_source_holds_the_block_for_the_zero_then_gives_the_wob_source_result():
     by_wob = run(300.0)
-    by_hook = run(300.0, {"wob_source": "hook_load"})
-    assert max(abs(a[1] - b[1]) for a, b in zip(by_wob, by_hook, strict=True)) < 1e-9
-    assert max(abs(a[2] - b[2]) for a, b in zip(by_wob, by_hook, strict=True)) < 1e-3
+    by_hook = run(300.0 + ZERO_TIME, {"wob_source": "hook_load"})
+    zeroed = next(i for i, r in enumerate(by_hook) if r[0] >= ZERO_TIME - 1e-9)
+    assert all(r[1] == 0.0 for r in by_hook[:zeroed])  # the block held while zeroing
+    shifted = by_hook[zeroed - 1:zeroed - 1 + len(by_wob)]  # then the same run, later
+    assert len(shifted) == len(by_wob)
+    assert max(abs(a[1] - b[1]) for a, b in zip(by_wob, shifted, strict=True)) < 1e-9
+    assert max(abs(a[2] - b[2]) for a, b in zip(by_wob, shifted, strict=True)) < 1e-3
 
 
-def test_hook_load_wob_is_counted_from_the_load_at_engagement():
+def engage(ctl, t0, hook_load):
+    """Updates over ZERO_TIME s off bottom, rotating, block still: the zero is taken."""
+    for k in range(round(ZERO_TIME / DT) + 1):
+        ctl.update_hoist(t0 + k * DT, Measurements(hook_load=hook_load + (-1) ** k * 1e3,
+                                                   top_drive_speed=12.0, block_speed=0.0))
+
+
+def test_hook_load_wob_is_counted_from_the_mean_load_after_engagement():
     ctl = Controller(Settings.from_values({"hoist_mode": "autodriller",
                                            "wob_source": "hook_load"}))
     ctl.update_hoist(0.0, Measurements(hook_load=H0))
-    assert ctl.hoist.off_bottom_hook_load == H0
-    assert ctl.hoist.measured_wob(Measurements(hook_load=H0 - 5.0e4)) == 5.0e4
+    assert math.isnan(ctl.hoist.measured_wob(Measurements(hook_load=H0)))  # being zeroed
+    engage(ctl, 0.0, H0)
+    assert ctl.hoist.off_bottom_hook_load == pytest.approx(H0, abs=1e3 / 1000)
+    assert ctl.hoist.measured_wob(Measurements(hook_load=H0 - 5.0e4)) == pytest.approx(5.0e4,
+                                                                                       abs=1.0)
     ctl.configure(Settings.from_values({"hoist_mode": "none"}, base=ctl.settings))
     ctl.configure(Settings.from_values({"hoist_mode": "autodriller"}, base=ctl.settings))
-    ctl.update_hoist(1.0, Measurements(hook_load=H0 - 1.0e4))  # re-engaged: a new zero
-    assert ctl.hoist.off_bottom_hook_load == H0 - 1.0e4
+    engage(ctl, 20.0, H0 - 1.0e4)  # re-engaged: a new zero
+    assert ctl.hoist.off_bottom_hook_load == pytest.approx(H0 - 1.0e4, abs=1.0)
 
 
 def test_wob_above_setpoint_hoists_no_faster_than_the_limit():

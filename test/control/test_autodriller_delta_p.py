@@ -58,7 +58,7 @@ def test_differential_pressure_counts_from_the_off_bottom_pressure():
     # the driller re-zeroes off bottom (a higher flow: a higher off-bottom pressure)
     ctl.hoist.zero_off_bottom(Measurements(standpipe_pressure=P_OFF + 3e5, hook_load=1.1e6))
     assert ctl.hoist.off_bottom_pressure == P_OFF + 3e5
-    assert ctl.hoist.off_bottom_hook_load == 1.1e6
+    assert ctl.hoist.hook_zero.zeroing  # the hook load's zero is taken again, over time
     assert ctl.hoist.measured_delta_p(Measurements(standpipe_pressure=P_OFF + 1e6)) == 7e5
     with pytest.raises(ValueError, match="standpipe_pressure"):
         ctl.hoist.zero_off_bottom(Measurements(wob=1.0))
