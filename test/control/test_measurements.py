@@ -1,5 +1,6 @@
 """The controller's ``measurements``: the surface estimator against closed forms, the topics
-each source reads, the settings it refuses, and the Z-torque law on the rig's instruments offline."""
+each source reads, the settings it refuses, and the Z-torque law on the rig's instruments
+offline."""
 
 import math
 
