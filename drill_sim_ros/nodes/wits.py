@@ -49,6 +49,11 @@ __all__ = ["WitsNode", "main"]
 SAMPLE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
+#: The surface topics (at most a sensor's 50 Hz) keep every sample between two frames, for
+#: the surface WOB's zero.
+SURFACE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
 SURFACE = "surface"
 
 
@@ -81,7 +86,7 @@ class WitsNode(Node):
         sub = self._sampler.create_subscription
         self._exact = {name: sub(Float64, name, _never_called, SAMPLE_QOS)
                        for name in EXACT_CHANNELS}
-        self._surface = {name: sub(Float64, f"{SURFACE}/{name}", _never_called, SAMPLE_QOS)
+        self._surface = {name: sub(Float64, f"{SURFACE}/{name}", _never_called, SURFACE_QOS)
                          for name in SURFACE_CHANNELS}
         self._surface_topics = {name: self._sampler.resolve_topic_name(f"{SURFACE}/{name}")
                                 for name in SURFACE_CHANNELS}
@@ -111,15 +116,17 @@ class WitsNode(Node):
 
     # ------------------------------------------------------------------ frames
     def sample(self) -> None:
-        """Take the newest message of every topic into the feed."""
+        """Take the newest message of every exact topic and every message of the surface
+        ones into the feed."""
         for name, subscription in self._exact.items():
             value = _newest(subscription)
             if value is not None:
                 self.feed.take_exact(name, value)
         for name, subscription in self._surface.items():
             value = _newest(subscription)
-            if value is not None:
+            while value is not None:
                 self.feed.take_surface(name, value)
+                value = _newest(subscription)
 
     def live_surface(self) -> set[str]:
         """The surface channels whose topics have a publisher."""

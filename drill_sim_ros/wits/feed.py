@@ -6,29 +6,34 @@ The feed keeps the newest sample of every channel it is given, from the rig's ex
 newest sample at the moment the frame is built: the specification's "(avg)" items are
 whatever the sensor chain delivers (the surface sensors filter; the exact topics do not).
 
-**Which view.** ``source: exact`` sends the exact channels; ``surface`` the surface ones
-(an item whose surface channel has no sample yet is left out); ``auto`` sends, for each
-surface channel, the surface value while that topic has a publisher and a sample, else the
-exact one. The depths (0108, 0110) and the ROP (0113) come from the exact topics in every
-view: the sensors have no depth channels.
+**Which channels.** ``source: exact`` sends the exact channels; ``surface`` the surface
+ones (an item whose surface channel has no sample yet is left out); ``auto`` sends, for
+each surface channel, the surface value while that topic has a publisher and a sample,
+else the exact one. The surface channels are the catalogue's that fill a WITS item
+(:data:`drill_sim_ros.catalogue.SURFACE_CHANNELS`). The depths (0108, 0110) and the ROP
+(0113) come from the exact topics in every source: the sensors have no depth channels.
 
 **Surface WOB (0116)** is what an auto-driller or a rig's display computes from the hook
-load, as ``control/autodriller.py`` does with ``wob_source: hook_load``: W = H_off - H, H
-the hook load and H_off the off-bottom hook load. H_off is taken again, for the surface and
-the exact hook load alike, at every frame built while the bit is off bottom (bit depth <
-hole depth, from the depth topics), so W reads 0 off bottom and the weight the bit takes
-on bottom. Until a frame has seen a hook load off bottom (or without the depth topics)
-0116 is left out.
+load, by the same rule as ``control/autodriller.py`` with ``wob_source: hook_load``
+(:class:`drill_sim_ros.surface_wob.SurfaceWob`): W = H_off - H, H the hook load and H_off
+the off-bottom hook load, the mean hook load over ``surface_wob.ZERO_TIME`` s of frames
+with the bit off bottom (bit depth < hole depth, from the depth topics), the top drive
+rotating steadily, the block still (its position between frames) and, where the flow is
+known, the pumps on at a steady rate. The surface zero averages every surface hook-load
+sample given between the frames (``take_surface``), the exact one the frames' samples. The
+zero is taken again each time the bit comes off bottom, and on ``request_zero``. Until a
+zero is taken 0116 is left out.
 
 >>> feed = Feed("metric", "exact")
->>> for name, value in {"bit_depth": 2928.0, "hole_depth": 2929.9, "hook_load": 9.0e5}.items():
+>>> for name, value in {"bit_depth": 2928.0, "hole_depth": 2929.9, "hook_load": 9.0e5,
+...                     "top_drive_speed": 12.0, "block_position": 30.0}.items():
 ...     feed.take_exact(name, value)
->>> feed.frame(0.0)[-14:]  # off bottom: no weight on the bit
-b'01160.00\\r\\n!!\\r\\n'
+>>> for t in range(12):  # off bottom, rotating, the block still: the zero over 10 s
+...     _ = feed.frame(float(t))
 >>> feed.take_exact("bit_depth", 2929.95)
 >>> feed.take_exact("hook_load", 8.4e5)
->>> feed.frame(1.0)
-b'&&\\r\\n0105700101\\r\\n0106000001\\r\\n01082929.95\\r\\n01102929.90\\r\\n0114840.00\\r\\n011660.00\\r\\n!!\\r\\n'
+>>> feed.frame(12.0)
+b'&&\\r\\n0105700101\\r\\n0106000012\\r\\n01082929.95\\r\\n01102929.90\\r\\n011230.00\\r\\n0114840.00\\r\\n011660.00\\r\\n0120114.59\\r\\n!!\\r\\n'
 """
 
 from __future__ import annotations
@@ -36,21 +41,23 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+from .. import catalogue
 from ..paramspec import EXECUTOR, ConfigError, ParamSpec, validate
+from ..surface_wob import SurfaceWob
 from .record import DATE, ITEMS, TIME, UNIT_SETS, convert, date_time, format_frame
 
 __all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "EXACT_CHANNELS", "SOURCES", "SURFACE_CHANNELS",
            "WITS_PARAMETERS", "Feed", "settings"]
 
-#: The surface sensors' channels, published on ``surface/<channel>`` when sensors are on.
-SURFACE_CHANNELS = ("hook_load", "string_torque", "top_drive_speed", "block_position",
-                    "standpipe_pressure", "flow_rate")
-#: The rig's exact topics the feed reads.
-EXACT_CHANNELS = ("bit_depth", "hole_depth", "block_position", "rop", "hook_load",
-                  "string_torque", "top_drive_speed", "standpipe_pressure", "flow_rate")
+SURFACE_WOB = "wob"  # the channel name of item 0116
+#: The surface sensors' channels that fill an item, published on ``surface/<channel>``
+#: when sensors are on.
+SURFACE_CHANNELS = tuple(c.name for c in catalogue.SURFACE_CHANNELS if c.wits)
+#: The rig's exact topics the feed reads: every item's channel.
+EXACT_CHANNELS = tuple(item.channel for item in ITEMS
+                       if item.channel and item.channel != SURFACE_WOB)
 SOURCES = ("auto", "surface", "exact")
 DEFAULT_HOST, DEFAULT_PORT = "127.0.0.1", 12345
-SURFACE_WOB = "wob"  # the channel name of item 0116
 
 
 def _p(name: str, kind: str, default, unit: str, text: str, low=None, high=None,
@@ -102,7 +109,10 @@ class Feed:
         self.source = source
         self.exact: dict[str, float] = {}
         self.surface: dict[str, float] = {}
-        self.off_bottom_hook_load = {"exact": math.nan, "surface": math.nan}  # N, H_off
+        self.hook_zero = {"exact": SurfaceWob(), "surface": SurfaceWob()}  # H_off of each
+        self._hook_loads: list[float] = []  # surface hook loads since the last frame
+        self._block = {"exact": (math.nan, math.nan), "surface": (math.nan, math.nan)}
+        self._was_off_bottom = True
         self.frames = 0
 
     def take_exact(self, channel: str, value: float) -> None:
@@ -110,22 +120,44 @@ class Feed:
         self.exact[channel] = value
 
     def take_surface(self, channel: str, value: float) -> None:
-        """A sample of ``surface/<channel>`` (SI)."""
+        """A sample of ``surface/<channel>`` (SI); give every hook-load sample, in order,
+        for the surface WOB's zero."""
         self.surface[channel] = value
+        if channel == "hook_load":
+            self._hook_loads.append(value)
 
     def off_bottom(self) -> bool:
         """The bit is above the hole bottom (False while a depth is unknown)."""
         bit, hole = self.exact.get("bit_depth", math.nan), self.exact.get("hole_depth", math.nan)
         return bit < hole
 
-    def zero_off_bottom(self) -> None:
-        """Off bottom: take each view's hook load as its off-bottom one (the frame does)."""
-        if not self.off_bottom():
-            return
-        for view, values in (("exact", self.exact), ("surface", self.surface)):
-            hook_load = values.get("hook_load", math.nan)
-            if math.isfinite(hook_load):
-                self.off_bottom_hook_load[view] = hook_load
+    def request_zero(self) -> None:
+        """Take both off-bottom hook loads again (from the next frames that qualify)."""
+        for zero in self.hook_zero.values():
+            zero.request()
+
+    def zero_off_bottom(self, t: float) -> None:
+        """Feed the hook loads since the last frame, and the conditions at clock time ``t``
+        (s), to each source's zero (the frame does); the bit coming off bottom requests a
+        new zero."""
+        off = self.off_bottom()
+        if off and not self._was_off_bottom:
+            self.request_zero()
+        self._was_off_bottom = off
+        for source, values in (("exact", self.exact), ("surface", self.surface)):
+            def value(name: str, values: dict[str, float] = values) -> float:
+                return values.get(name, self.exact.get(name, math.nan))
+            z, (t0, z0) = value("block_position"), self._block[source]
+            self._block[source] = (t, z)
+            block_speed = (z - z0) / (t - t0) if t > t0 else math.nan
+            flow = value("flow_rate")
+            samples = (self._hook_loads if source == "surface"
+                       else [self.exact.get("hook_load", math.nan)])
+            for hook_load in samples:
+                self.hook_zero[source].sample(
+                    t, hook_load, off_bottom=off, speed=value("top_drive_speed"),
+                    block_speed=block_speed, flow=flow if math.isfinite(flow) else None)
+        self._hook_loads = []
 
     def uses_surface(self, channel: str, live: Iterable[str] = ()) -> bool:
         """Whether ``channel`` is sent from its surface topic; ``live``: the surface
@@ -146,7 +178,7 @@ class Feed:
             view = self.surface if self.uses_surface(item.channel, live) else self.exact
             out[item.channel] = view.get(item.channel, math.nan)
         hook = "surface" if self.uses_surface("hook_load", live) else "exact"
-        out[SURFACE_WOB] = self.off_bottom_hook_load[hook] - out["hook_load"]
+        out[SURFACE_WOB] = self.hook_zero[hook].wob(out["hook_load"])
         return out
 
     def lines(self, t: float, live: Iterable[str] = ()) -> list[tuple[str, str]]:
@@ -168,7 +200,7 @@ class Feed:
 
     def frame(self, t: float, live: Iterable[str] = ()) -> bytes:
         """One record 01 frame at clock time ``t``, as bytes to send (the surface WOB's
-        zero is taken first when the bit is off bottom)."""
+        zeros take their samples first)."""
         self.frames += 1
-        self.zero_off_bottom()
+        self.zero_off_bottom(t)
         return format_frame(self.lines(t, live))

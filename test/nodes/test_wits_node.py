@@ -16,6 +16,7 @@ from std_msgs.msg import Float64
 from drill_sim_ros.nodes.wits import WitsNode
 from drill_sim_ros.paramfile import load_param_file
 from drill_sim_ros.paramspec import ConfigError
+from drill_sim_ros.surface_wob import ZERO_TIME
 
 from ..wits.wits0 import Client
 from .lockstep_rig import QOS, LockstepRig
@@ -52,6 +53,19 @@ class WitsRig(LockstepRig):
                         for ch in (SURFACE if surface else ())}
         self.client = Client(self.wits.server.port)
         self.off_bottom_hook_load = math.nan  # the test's own zero of the surface WOB
+
+    def zero(self, source="exact"):
+        """Frames with the block still off bottom until the feed has taken the surface WOB's
+        zero; the test's zero is the mean hook load of those frames but the first (which
+        only gives the block's speed)."""
+        loads = []
+        for _ in range(round(ZERO_TIME / (PERIODS * 0.01)) + 2):
+            self.steps("cmd_block_speed", 0.0, PERIODS)
+            _, exact, surface, _ = self.frame()
+            loads.append((surface if source == "surface" else exact)["hook_load"])
+        zero = self.wits.feed.hook_zero[source].zero
+        assert zero == pytest.approx(sum(loads[1:]) / len(loads[1:]), rel=1e-12)
+        self.off_bottom_hook_load = zero
 
     def connected(self):
         """The rig hears the commands, the probe and the wits node hear every output, and
@@ -116,12 +130,12 @@ def test_frames_carry_the_rigs_topics_at_the_same_instants(wits_rig):
     h = wits_rig(source="exact")
     assert h.spin_until(h.connected)
     assert h.spin_until(lambda: len(h.joints) >= 1)
+    h.zero()
     on_bottom = off_bottom = 0
     for _ in range(12):
         h.steps("cmd_block_speed", BLOCK_SPEED, PERIODS)
         got, values, _, t = h.frame()
         if values["bit_depth"] < values["hole_depth"]:
-            h.off_bottom_hook_load = values["hook_load"]
             off_bottom += 1
         else:
             on_bottom += 1
@@ -131,18 +145,17 @@ def test_frames_carry_the_rigs_topics_at_the_same_instants(wits_rig):
     assert off_bottom >= 2 and on_bottom >= 2  # the run tags bottom in the middle
     assert float(got["0116"]) > 1.0  # kN on the bit at the end
     assert float(got["0121"]) > 1000.0 and float(got["0130"]) > 1000.0  # kPa, L/min
-    assert h.wits.feed.frames == 12
+    assert h.wits.feed.frames == 12 + round(ZERO_TIME / (PERIODS * 0.01)) + 2
 
 
 def test_auto_takes_the_surface_channels_while_they_are_published(wits_rig):
     h = wits_rig(surface=True)
     assert h.spin_until(h.connected)
     assert h.spin_until(lambda: len(h.joints) >= 1)
+    h.zero("surface")  # zeroed on the surface hook load
     for _ in range(8):
         h.steps("cmd_block_speed", BLOCK_SPEED, PERIODS)
         got, exact, surface, _ = h.frame()
-        if exact["bit_depth"] < exact["hole_depth"]:  # zeroed on the surface hook load
-            h.off_bottom_hook_load = surface["hook_load"]
         values = {**exact, **surface}
         _check(got, values, h.off_bottom_hook_load - surface["hook_load"])
         assert float(got["0114"]) != pytest.approx(exact["hook_load"] / 1e3, abs=0.01)
@@ -152,10 +165,10 @@ def test_auto_falls_back_to_the_exact_channels_without_surface_publishers(wits_r
     h = wits_rig()
     assert h.spin_until(h.connected)
     assert h.spin_until(lambda: len(h.joints) >= 1)
+    h.zero()
     h.steps("cmd_block_speed", BLOCK_SPEED, PERIODS)
     got, exact, _, _ = h.frame()
-    h.off_bottom_hook_load = exact["hook_load"]
-    _check(got, exact, 0.0)
+    _check(got, exact, h.off_bottom_hook_load - exact["hook_load"])
 
 
 def test_imperial_units(wits_rig):

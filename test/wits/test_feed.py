@@ -8,6 +8,7 @@ import math
 import pytest
 
 from drill_sim_ros.paramspec import ConfigError
+from drill_sim_ros.surface_wob import ZERO_TIME
 from drill_sim_ros.wits import UNIT_SETS, Feed
 from drill_sim_ros.wits.feed import settings
 
@@ -46,12 +47,22 @@ def _decode(frame: bytes) -> dict[str, str]:
     return got
 
 
+def _zero(feed: Feed, t0: float, hook_load: float) -> float:
+    """Frames once a second at this hook load (N) from ``t0`` until the zero spans
+    ZERO_TIME s (the first frame gives the block's speed only); the time after them."""
+    frames = round(ZERO_TIME) + 2
+    for k in range(frames):
+        feed.take_exact("hook_load", hook_load)
+        feed.frame(t0 + k)
+    return t0 + frames
+
+
 def _drilling_feed(units="metric", source="exact") -> Feed:
     feed = Feed(units, source)
-    feed.take_exact("bit_depth", 2929.0)  # off bottom: the hook load here is the zero
-    feed.take_exact("hole_depth", 2929.9)
-    feed.take_exact("hook_load", OFF_BOTTOM_HOOK_LOAD)
-    feed.frame(0.0)
+    for name, value in STATE.items():
+        feed.take_exact(name, value)
+    feed.take_exact("bit_depth", 2929.0)  # off bottom, rotating, the block still: the zero
+    _zero(feed, -20.0, OFF_BOTTOM_HOOK_LOAD)
     for name, value in STATE.items():
         feed.take_exact(name, value)
     return feed
@@ -102,20 +113,33 @@ def test_date_and_time_are_the_clock_in_utc():
 def test_surface_wob_is_the_off_bottom_hook_load_minus_the_hook_load():
     feed = Feed("si", "exact")
     assert "0116" not in _decode(feed.frame(0.0))  # nothing known
-    feed.take_exact("hook_load", 9.0e5)
-    assert "0116" not in _decode(feed.frame(0.0))  # depths unknown: no zero
+    feed.take_exact("top_drive_speed", 12.0)
+    feed.take_exact("block_position", 30.0)
+    t = _zero(feed, 1.0, 9.0e5)
+    assert "0116" not in _decode(feed.frame(t))  # depths unknown: no zero
     feed.take_exact("bit_depth", 100.0)
     feed.take_exact("hole_depth", 101.0)
-    feed.take_exact("hook_load", 9.1e5)  # off bottom: the zero follows the hook load
-    assert _decode(feed.frame(0.0))["0116"] == "0.0"
+    feed.take_exact("hook_load", 9.1e5)
+    assert "0116" not in _decode(feed.frame(t + 1.0))  # off bottom: the zero is being taken
+    t = _zero(feed, t + 2.0, 9.1e5)
+    assert _decode(feed.frame(t))["0116"] == "0.0"
     feed.take_exact("bit_depth", 101.001)  # on bottom
     feed.take_exact("hook_load", 8.5e5)
-    assert _decode(feed.frame(0.0))["0116"] == "60000.0"
+    assert _decode(feed.frame(t + 1.0))["0116"] == "60000.0"
     feed.take_exact("hook_load", 8.0e5)
-    assert _decode(feed.frame(0.0))["0116"] == "110000.0"
-    feed.take_exact("bit_depth", 100.5)  # picked up off bottom again
+    assert _decode(feed.frame(t + 2.0))["0116"] == "110000.0"
+    feed.take_exact("bit_depth", 100.5)  # picked up off bottom again: a new zero
     feed.take_exact("hook_load", 9.05e5)
-    assert _decode(feed.frame(0.0))["0116"] == "0.0"
+    assert _decode(feed.frame(t + 3.0))["0116"] == "5000.0"  # the old zero until then
+    for k in range(round(ZERO_TIME) + 1):  # the block moving: no new zero
+        feed.take_exact("block_position", 30.0 + 0.02 * k)
+        assert _decode(feed.frame(t + 4.0 + k))["0116"] == "5000.0"
+    t = _zero(feed, t + 5.0 + ZERO_TIME, 9.05e5)
+    assert _decode(feed.frame(t))["0116"] == "0.0"
+    feed.take_exact("hook_load", 9.0e5)
+    feed.request_zero()  # on request
+    t = _zero(feed, t + 1.0, 9.0e5)
+    assert _decode(feed.frame(t))["0116"] == "0.0"
 
 
 def test_source_auto_takes_a_surface_channel_only_while_it_is_published():
