@@ -19,8 +19,8 @@ procedure of engaging off bottom), the top-drive speed above :data:`MIN_SPEED` a
 the block speed within :data:`BLOCK_TOLERANCE` of 0, and, with pumps, the flow above 0 and
 within the same tolerance of its mean. A sample that breaks a condition starts the window
 afresh. Once a window spans ``zero_time`` seconds, H_off is its mean hook load; until a
-first zero W is NaN (unknown), after a request the old zero holds until the new one is
-taken.
+first zero W is NaN (unknown) or uses a provisional zero given; after a request the old
+zero holds until the new one is taken.
 
 >>> w = SurfaceWob(zero_time=3.0)
 >>> for t in range(4):  # four samples over 3 s, 1 kN either side of 900 kN
@@ -46,9 +46,10 @@ class SurfaceWob:
     """The surface WOB W = H_off - H with H_off taken by the driller's rule (see the
     module). ``sample`` once per hook-load sample; ``request`` to take the zero again."""
 
-    def __init__(self, zero_time: float = ZERO_TIME) -> None:
+    def __init__(self, zero_time: float = ZERO_TIME, zero: float = math.nan) -> None:
+        """``zero``: a provisional H_off (N) until the first is taken (NaN: none)."""
         self.zero_time = zero_time
-        self.zero = math.nan  # N, H_off
+        self.zero = zero  # N, H_off
         self.zeroing = True  # a zero is wanted
         self._restart()
 

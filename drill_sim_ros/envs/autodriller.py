@@ -13,15 +13,16 @@ from gymnasium import spaces
 
 from ..catalogue import METRIC_RATE
 from ..paramfile import load_param_file
-from ..physics import AXIAL_COLUMN, Commands, RigModel
+from ..physics import AXIAL_COLUMN, HYDRAULIC_COLUMN, Commands, RigModel
 from ..physics.errors import ConfigError, StateError
 from ..rig_parameters import RigSettings
+from ..surface_wob import SurfaceWob
 from .render import Traces
 
 __all__ = ["OBSERVED", "AutoDrillerEnv", "preset_path"]
 
 #: The observation's entries, SI units: hook load (N), WOB as the auto-driller measures it
-#: (N), surface torque (N·m), top-drive speed (rad/s), ROP (m/s), bit depth below the
+#: (N, by the driller's zero of :mod:`drill_sim_ros.surface_wob`), surface torque (N·m), top-drive speed (rad/s), ROP (m/s), bit depth below the
 #: starting hole depth (m, negative off bottom).
 OBSERVED = ("hook_load", "wob", "string_torque", "top_drive_speed", "rop", "depth")
 _TRACES = (("rop", "ROP (m/s)"), ("wob", "WOB (N)"), ("bit_speed", "bit speed (rad/s)"),
@@ -56,7 +57,11 @@ class AutoDrillerEnv(gym.Env):
     ## Observation Space
 
     ``Box(-inf, inf, shape=(6,), float32)``, SI units: the hook load (N), the WOB as the
-    auto-driller measures it (N: the off-bottom hook load at reset less the hook load),
+    auto-driller measures it (N: the off-bottom hook load less the hook load, the
+    off-bottom hook load by the driller's rule of :mod:`drill_sim_ros.surface_wob`, taken
+    at 100 Hz from the rig's rows whenever the bit is off bottom, the string rotating
+    steadily, the block still and the pumps steady for its zero time; until then the
+    hanging string's at reset),
     the surface string torque (N·m), the top-drive speed (rad/s), the ROP (m/s) and the
     bit depth below the starting hole depth (m, negative off bottom), each at the end of
     the control period.
@@ -127,7 +132,7 @@ class AutoDrillerEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         out = np.asarray(self.model.reset(self.config))
-        self._off_bottom = float(out[AXIAL_COLUMN["hook_load"]])
+        self._hook_zero = SurfaceWob(zero=float(out[AXIAL_COLUMN["hook_load"]]))
         self._depth0 = float(out[AXIAL_COLUMN["hole_depth"]])
         self._stuck_for = 0.0
         if self._traces is not None:
@@ -137,7 +142,7 @@ class AutoDrillerEnv(gym.Env):
 
     def _observe(self, out: np.ndarray) -> np.ndarray:
         c = AXIAL_COLUMN
-        return np.array([out[c["hook_load"]], self._off_bottom - out[c["hook_load"]],
+        return np.array([out[c["hook_load"]], self._hook_zero.wob(out[c["hook_load"]]),
                          out[c["string_torque"]], out[c["top_drive_speed"]], out[c["rop"]],
                          out[c["bit_depth"]] - self._depth0], dtype=np.float32)
 
@@ -152,6 +157,7 @@ class AutoDrillerEnv(gym.Env):
             return self._observe(out), -10.0, True, False, {"fault": str(exc)}
         if self._traces is not None:
             self._trace(rows)
+        self._zero(rows)
         c = AXIAL_COLUMN
         rop_scale, ss_weight, limit_weight, torque_limit, wob_limit = self.weights
         rop = float(np.mean(rows[:, c["rop"]]))
@@ -173,6 +179,18 @@ class AutoDrillerEnv(gym.Env):
                 "mean_bit_speed": float(np.mean(rows[:, c["bit_speed"]])),
                 "stuck_time": self._stuck_for, "time": float(out[c["time"]])}
         return self._observe(out), float(reward), terminated, False, info
+
+    def _zero(self, rows: np.ndarray) -> None:
+        """The period's rows to the surface WOB's zero."""
+        c = HYDRAULIC_COLUMN
+        flow = rows[:, c["flow_rate"]] if self.config.hydraulics is not None else None
+        for i, row in enumerate(rows):
+            self._hook_zero.sample(
+                float(row[c["time"]]), float(row[c["hook_load"]]),
+                off_bottom=bool(row[c["bit_depth"]] < row[c["hole_depth"]]),
+                speed=float(row[c["top_drive_speed"]]),
+                block_speed=float(row[c["block_speed"]]),
+                flow=None if flow is None else float(flow[i]))
 
     def _trace(self, rows: np.ndarray) -> None:
         c = AXIAL_COLUMN
