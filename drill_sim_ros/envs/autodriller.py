@@ -22,8 +22,9 @@ from .render import Traces
 __all__ = ["OBSERVED", "AutoDrillerEnv", "preset_path"]
 
 #: The observation's entries, SI units: hook load (N), WOB as the auto-driller measures it
-#: (N, by the driller's zero of :mod:`drill_sim_ros.surface_wob`), surface torque (N·m), top-drive speed (rad/s), ROP (m/s), bit depth below the
-#: starting hole depth (m, negative off bottom).
+#: (N, by the driller's zero of :mod:`drill_sim_ros.surface_wob`), surface torque (N·m),
+#: top-drive speed (rad/s), ROP (m/s), bit depth below the starting hole depth (m, negative
+#: off bottom).
 OBSERVED = ("hook_load", "wob", "string_torque", "top_drive_speed", "rop", "depth")
 _TRACES = (("rop", "ROP (m/s)"), ("wob", "WOB (N)"), ("bit_speed", "bit speed (rad/s)"),
            ("string_torque", "surface torque (N·m)"))
