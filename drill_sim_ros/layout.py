@@ -6,7 +6,9 @@ wrote: bit and top-drive speed with the ``cmd_speed`` setpoint (rad/s), surface 
 and friction torque (N·m), a stuck/slipping state-transition row (the bit speed is exactly 0.0
 while stuck), the phase plane (twist φ_top - φ_bit in rad against bit speed in rad/s, from
 ``/joint_states`` through a user script), the diagnostics, a publish panel for ``cmd_speed``,
-and a plot of WOB (``cmd_wob``) with hook load, ROP and depth when a rig publishes them.
+a plot of WOB (``cmd_wob``) with hook load, ROP and depth when a rig publishes them, and a
+row with one plot per surface channel of :data:`drill_sim_ros.catalogue.SURFACE_CHANNELS`,
+its exact topic beside its sensor's reading (``sensors.enabled``).
 
 ``python tools/foxglove_layout.py`` rewrites the file (``--check`` compares).
 """
@@ -17,13 +19,20 @@ import json
 
 import foxglove.layouts as fl
 
+from . import catalogue
+
 __all__ = ["PHASE_PLANE_TOPIC", "PLANNED_TOPICS", "build", "text"]
 
 #: Output of the layout's user script (Foxglove requires the /studio_script/ prefix).
 PHASE_PLANE_TOPIC = "/studio_script/phase_plane"
-#: Topics the layout plots that the rig publishes only with ``axial.enabled`` (hook load, N;
-#: rate of penetration, m/s; hole depth, m): their series stay empty for a torsional rig.
-PLANNED_TOPICS = ("/hook_load", "/rop", "/hole_depth")
+#: The hoisting plot's topics beside cmd_wob (hook load, N; rate of penetration, m/s; hole
+#: depth, m).
+HOISTING = ("/hook_load", "/rop", "/hole_depth")
+#: Topics the layout plots that the rig publishes only with ``axial.enabled``,
+#: ``hydraulics.enabled`` or ``sensors.enabled``: their series stay empty on a rig without.
+PLANNED_TOPICS = tuple(dict.fromkeys((
+    *HOISTING, *(f"/{c.name}" for c in catalogue.SURFACE_CHANNELS if c.needs),
+    *(f"/{c.topic}" for c in catalogue.SURFACE_CHANNELS))))
 
 _PHASE_PLANE_SCRIPT = f"""\
 // Phase plane of the drill string: twist (rad) = top-drive angle - bit angle, against the
@@ -56,8 +65,8 @@ def _split(direction: str, *items: tuple[float, fl.Content]) -> fl.SplitContaine
 
 
 def build() -> fl.Layout:
-    """The layout: three rows (speeds | torques; stuck/slipping; phase plane | WOB and
-    hoisting | diagnostics over the cmd_speed publish panel)."""
+    """The layout: four rows (speeds | torques; stuck/slipping; phase plane | WOB and
+    hoisting | diagnostics over the cmd_speed publish panel; the surface channels)."""
     speeds = _plot("Speeds", "rad/s", ("/bit_speed.data", "bit speed"),
                    ("/top_drive_speed.data", "top-drive speed"),
                    ("/cmd_speed.data", "setpoint (cmd_speed)"))
@@ -79,19 +88,23 @@ def build() -> fl.Layout:
                              timestamp_method="receiveTime")]))
     hoisting = _plot("WOB and hoisting (when published)", "N, m/s, m",
                      ("/cmd_wob.data", "WOB command (N)"),
-                     *((f"{t}.data", t.lstrip("/").replace("_", " ")) for t in PLANNED_TOPICS))
+                     *((f"{t}.data", t.lstrip("/").replace("_", " ")) for t in HOISTING))
     diagnostics = fl.DiagnosticsSummaryPanel(
         title="Diagnostics", config=fl.DiagnosticsSummaryConfig(topic_to_render="/diagnostics",
                                                                 sort_by_level=True))
     publish = fl.PublishPanel(title="Set cmd_speed (rad/s)", config=fl.PublishConfig(
         topic_name="/cmd_speed", datatype="std_msgs/msg/Float64", button_text="Publish",
         advanced_view=True, value=json.dumps({"data": 50.0})))
+    surface = [_plot(f"{c.name} ({c.unit})", c.unit, (f"/{c.name}.data", "exact"),
+                     (f"/{c.topic}.data", "surface sensor"))
+               for c in catalogue.SURFACE_CHANNELS]
     return fl.Layout(
         content=_split("column",
                        (3, _split("row", (1, speeds), (1, torques))),
                        (1, state),
                        (3, _split("row", (1, phase), (1, hoisting),
-                                  (1, _split("column", (2, diagnostics), (1, publish)))))),
+                                  (1, _split("column", (2, diagnostics), (1, publish))))),
+                       (2, _split("row", *((1, plot) for plot in surface)))),
         user_scripts={"phase_plane": fl.UserScript(name="phase plane",
                                                    source_code=_PHASE_PLANE_SCRIPT)})
 

@@ -175,8 +175,8 @@ class Feed:
         for item in ITEMS:
             if not item.channel or item.channel == SURFACE_WOB:
                 continue
-            view = self.surface if self.uses_surface(item.channel, live) else self.exact
-            out[item.channel] = view.get(item.channel, math.nan)
+            channels = self.surface if self.uses_surface(item.channel, live) else self.exact
+            out[item.channel] = channels.get(item.channel, math.nan)
         hook = "surface" if self.uses_surface("hook_load", live) else "exact"
         out[SURFACE_WOB] = self.hook_zero[hook].wob(out["hook_load"])
         return out
