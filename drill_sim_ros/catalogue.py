@@ -24,10 +24,11 @@ from dataclasses import dataclass
 from .paramspec import ConfigError
 
 __all__ = ["AXIAL_TOPICS", "CLOCK", "COMMANDS", "COMMAND_TOPICS", "DIAGNOSTIC_ARRAY",
-           "FLOAT64", "FRAME_VALUES", "HYDRAULIC_TOPICS", "INSTRUMENT_TOPICS", "JOINTS",
-           "JOINT_NAMES", "JOINT_STATE", "MEMORY_CHANNELS", "METRIC_RATE", "MOTOR_TOPICS",
+           "FLOAT64", "FRAME_VALUES", "HYDRAULIC_TOPICS", "JOINTS", "JOINT_NAMES",
+           "JOINT_STATE", "MEMORY_CHANNELS", "METRIC_RATE", "MOTOR_TOPICS",
            "SCALAR_TOPICS", "SURFACE_CHANNELS", "TOPICS", "Channel", "FrameValue",
-           "MemoryChannel", "QoS", "Topic", "joints", "scalar_topics", "whole_steps"]
+           "MemoryChannel", "QoS", "Topic", "instrument_topic_specs", "joints", "scalar_topics",
+           "whole_steps"]
 
 FLOAT64 = "std_msgs/msg/Float64"
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -281,20 +282,21 @@ def _needs(needs: str) -> str:
     return "`sensors.enabled`" + (f" and `{needs}.enabled`" if needs else "")
 
 
-#: The instruments' topics (``sensors.enabled``), from the channel tables above.
-INSTRUMENT_TOPICS: tuple[Topic, ...] = (
-    *(Topic(c.topic, "published", FLOAT64, c.unit, f"`sensors.{c.name}.rate_hz`",
-            f"the surface sensor of `{c.name}`: filtered, noisy, quantised, delayed; with "
-            f"{_needs(c.needs)}", c.name, "sensors") for c in SURFACE_CHANNELS),
-    *(Topic(f"downhole/{v.name}", "published", FLOAT64, v.unit, "when a frame is decoded",
-            f"mud-pulse telemetry: the {v.statistic} of `{v.field}` over the frame's window, "
-            f"{v.bits} bits by default; with {_needs(v.needs)}, when in `telemetry.frame`",
-            v.field, "sensors") for v in FRAME_VALUES),
-    Topic("downhole/frame_age", "published", FLOAT64, "s", "when a frame is decoded",
-          "how old the frame's newest measurement is when it is decoded; with "
-          f"{_needs('')}", "", "sensors"),
-    *(Topic(f"downhole_memory/{c.name}", "published", FLOAT64, c.unit,
-            "`downhole_memory.rate_hz`", f"the downhole memory's exact `{c.field}`, for "
-            f"analysis after the run; with {_needs(c.needs)}", c.field, "sensors")
-      for c in MEMORY_CHANNELS),
-)
+def instrument_topic_specs() -> tuple[Topic, ...]:
+    """The instruments' topics (``sensors.enabled``), from the channel tables above."""
+    return (
+        *(Topic(c.topic, "published", FLOAT64, c.unit, f"`sensors.{c.name}.rate_hz`",
+                f"the surface sensor of `{c.name}`: filtered, noisy, quantised, delayed; with "
+                f"{_needs(c.needs)}", c.name, "sensors") for c in SURFACE_CHANNELS),
+        *(Topic(f"downhole/{v.name}", "published", FLOAT64, v.unit, "when a frame is decoded",
+                f"mud-pulse telemetry: the {v.statistic} of `{v.field}` over the frame's window, "
+                f"{v.bits} bits by default; with {_needs(v.needs)}, when in `telemetry.frame`",
+                v.field, "sensors") for v in FRAME_VALUES),
+        Topic("downhole/frame_age", "published", FLOAT64, "s", "when a frame is decoded",
+              "how old the frame's newest measurement is when it is decoded; with "
+              f"{_needs('')}", "", "sensors"),
+        *(Topic(f"downhole_memory/{c.name}", "published", FLOAT64, c.unit,
+                "`downhole_memory.rate_hz`", f"the downhole memory's exact `{c.field}`, for "
+                f"analysis after the run; with {_needs(c.needs)}", c.field, "sensors")
+          for c in MEMORY_CHANNELS),
+    )

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 NEEDS = {"": "", "axial": "`axial.enabled`", "hydraulics": "`hydraulics.enabled`",
          "motor": "`motor.enabled`", "sensors": ""}
 PAGES = {ROOT / "docs" / "nodes.md": {"rig": catalogue.TOPICS},
-         ROOT / "docs" / "sensors.md": {"instrument": catalogue.INSTRUMENT_TOPICS}}
+         ROOT / "docs" / "sensors.md": {"instrument": catalogue.instrument_topic_specs()}}
 
 
 def markdown_table(topics: tuple[catalogue.Topic, ...]) -> str:
