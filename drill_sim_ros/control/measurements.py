@@ -15,9 +15,10 @@ The controller's ``measurements`` parameter chooses:
 position over the last ``surface.speed_window`` seconds,
 v = (z(t) - z(t - T_w))/(t - t_first) over the samples in the window. The ROP is that
 block speed while the bit is on bottom and 0 off bottom; on bottom means the surface WOB
-(:class:`drill_sim_ros.surface_wob.SurfaceWob`: the off-bottom hook load by the driller's
-rule less the hook load) is above ``surface.on_bottom_wob``. Start the controller with the
-bit off bottom, as a driller zeroes the hook load there.
+is above ``surface.on_bottom_wob``. The surface WOB is the off-bottom hook load less the
+hook load (:class:`drill_sim_ros.surface_wob.SurfaceWob`): the first hook load seen until
+the driller's zero is taken, while the bit counts as off bottom. Start the controller
+with the bit off bottom, as a driller zeroes the hook load there.
 
 The topics are those of the catalogue's channels (:mod:`drill_sim_ros.catalogue`) that
 name a measurement.
@@ -99,10 +100,13 @@ class SurfaceEstimator:
             if source == topic:
                 self.values[name] = value
                 self.received[name] += 1
-                if name == "hook_load":  # off bottom by the procedure
-                    self.hook_zero.sample(t, value, off_bottom=True,
-                                          speed=self.values["top_drive_speed"],
-                                          block_speed=self.values["block_speed"])
+                if name == "hook_load":
+                    if math.isnan(self.hook_zero.zero):  # the string hangs off bottom
+                        self.hook_zero.zero = value
+                    self.hook_zero.sample(
+                        t, value, off_bottom=not self.hook_zero.wob(value) > self.on_bottom_wob,
+                        speed=self.values["top_drive_speed"],
+                        block_speed=self.values["block_speed"])
                 return
 
     def _on_position(self, t: float, z: float) -> None:
