@@ -50,8 +50,10 @@ def test_zero_off_bottom_records_the_latest_pressure_and_answers_within_a_second
     response = h.call(h.zero, Trigger.Request())
     assert time.monotonic() - start < 1.0
     assert response.success and "1.9e+07 Pa" in response.message, response.message
-    assert h.ctl.controller.hoist.off_bottom_pressure == 1.9e7
-    assert h.ctl.controller.hoist.off_bottom_hook_load == 1.1e6
+    assert "the block held" in response.message, response.message
+    hoist = h.ctl.controller.hoist
+    assert hoist.off_bottom_pressure == 1.9e7
+    assert hoist.hook_zero.zeroing  # the hook load's zero is taken again, over time
 
 
 def test_zero_off_bottom_refuses_with_a_reason(harness):

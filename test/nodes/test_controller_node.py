@@ -10,6 +10,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 from drill_sim_ros.nodes.controller import ControllerNode
+from drill_sim_ros.surface_wob import ZERO_TIME
 
 from .ros_graph import RosGraph
 
@@ -200,7 +201,10 @@ def test_hook_load_source_waits_for_the_hook_load(harness):
     assert h.block_commands == [] and h.ctl.block_published == 0
     h.feed(**DRILLING)
     assert h.spin_until(lambda: len(h.block_commands) >= 3)
-    assert h.ctl.controller.hoist.off_bottom_hook_load == 1.2e6
+    hoist = h.ctl.controller.hoist
+    assert hoist.hook_zero.zeroing and set(h.block_commands) == {0.0}  # held for the zero
+    assert h.spin_until(lambda: not hoist.hook_zero.zeroing, timeout=ZERO_TIME + 10.0)
+    assert hoist.off_bottom_hook_load == 1.2e6
 
 
 def test_hoist_mode_none_sends_nothing_until_engaged_at_run_time(harness):
