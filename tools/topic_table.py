@@ -13,18 +13,14 @@ topics the rig node, ``drill-sim simulate`` and the other consumers are built fr
 
 from __future__ import annotations
 
-import argparse
-import re
 import sys
-from pathlib import Path
+
+from marked_tables import ROOT, main
 
 from drill_sim_ros import catalogue
 
-ROOT = Path(__file__).resolve().parents[1]
 NEEDS = {"": "", "axial": "`axial.enabled`", "hydraulics": "`hydraulics.enabled`",
          "motor": "`motor.enabled`", "sensors": ""}
-PAGES = {ROOT / "docs" / "nodes.md": {"rig": catalogue.TOPICS},
-         ROOT / "docs" / "sensors.md": {"instrument": catalogue.instrument_topic_specs()}}
 
 
 def markdown_table(topics: tuple[catalogue.Topic, ...]) -> str:
@@ -38,37 +34,9 @@ def markdown_table(topics: tuple[catalogue.Topic, ...]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render(text: str, tables: dict, page: Path) -> str:
-    """``text`` (of ``page``) with every marked table replaced by the catalogue's."""
-    for name, topics in tables.items():
-        pattern = re.compile(rf"(<!-- BEGIN {name} topics -->\n)(.*?)(<!-- END {name} "
-                             rf"topics -->)", re.S)
-        if not pattern.search(text):
-            raise SystemExit(f"topic_table: no '{name} topics' markers in "
-                             f"{page.relative_to(ROOT)}")
-        text = pattern.sub(lambda m, t=topics: m[1] + markdown_table(t) + m[3], text)
-    return text
-
-
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--check", action="store_true", help="only check, write nothing")
-    args = parser.parse_args()
-    stale = []
-    for page, tables in PAGES.items():
-        text = page.read_text(encoding="utf-8")
-        new = render(text, tables, page)
-        if new == text:
-            continue
-        if args.check:
-            stale.append(page)
-        else:
-            page.write_text(new, encoding="utf-8")
-    for page in stale:
-        print(f"{page.relative_to(ROOT)}: the topic tables are out of date: run "
-              f"python tools/topic_table.py", file=sys.stderr)
-    return 1 if stale else 0
-
+PAGES = {ROOT / "docs" / "nodes.md": {"rig": markdown_table(catalogue.TOPICS)},
+         ROOT / "docs" / "sensors.md": {
+             "instrument": markdown_table(catalogue.instrument_topic_specs())}}
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(PAGES, "topics", "topic_table", __doc__.splitlines()[0]))
