@@ -20,10 +20,11 @@ Thin ROS glue around ``drill_sim_ros.control.Controller`` (the laws are pure Pyt
 - with the auto-driller also subscribes ``standpipe_pressure`` (Pa) for its differential
   pressure loop (needed, and waited for, only with ``delta_p_setpoint`` or
   ``delta_p_limit`` set), and serves ``~/zero_off_bottom`` (``std_srvs/srv/Trigger``): the
-  driller's zero, taking the latest standpipe pressure and hook load as the off-bottom ones;
+  driller's zero, taking the latest standpipe pressure as the off-bottom one and the
+  off-bottom hook load again by the driller's rule (``drill_sim_ros.surface_wob``);
 - with ``autodriller.rig_file`` set, the auto-driller's gains are derived from that rig
   parameter file (``drill_sim_ros.control.tuning``) and logged;
-- with ``measurements: surface`` it reads the rig's view instead of the exact topics
+- with ``measurements: surface`` it reads the rig's instruments instead of the exact topics
   (``drill_sim_ros.control.measurements``: ``surface/*`` and ``downhole/wob``, the block
   speed and ROP from ``surface/block_position``); a switch at run time subscribes the other
   set.
