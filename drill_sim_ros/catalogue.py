@@ -23,12 +23,12 @@ from dataclasses import dataclass
 
 from .paramspec import ConfigError
 
-__all__ = ["AXIAL_TOPICS", "CLOCK", "COMMANDS", "COMMAND_TOPICS", "DIAGNOSTIC_ARRAY",
-           "FLOAT64", "FRAME_VALUES", "HYDRAULIC_TOPICS", "JOINTS", "JOINT_NAMES",
-           "JOINT_STATE", "MEMORY_CHANNELS", "METRIC_RATE", "MOTOR_TOPICS",
-           "SCALAR_TOPICS", "SURFACE_CHANNELS", "TOPICS", "Channel", "FrameValue",
-           "MemoryChannel", "QoS", "Topic", "instrument_topic_specs", "joints", "scalar_topics",
-           "whole_steps"]
+__all__ = ["AXIAL_TOPICS", "CLOCK", "CLOCK_QOS", "COMMANDS", "COMMAND_QOS", "COMMAND_TOPICS",
+           "DIAGNOSTIC_ARRAY", "FLOAT64", "FRAME_VALUES", "HYDRAULIC_TOPICS", "JOINTS",
+           "JOINT_NAMES", "JOINT_STATE", "MEMORY_CHANNELS", "METRIC_RATE", "MOTOR_TOPICS",
+           "OUTPUT_QOS", "SCALAR_TOPICS", "SURFACE_CHANNELS", "TOPICS", "Channel",
+           "FrameValue", "MemoryChannel", "QoS", "Topic", "instrument_topic_specs", "joints",
+           "scalar_topics", "whole_steps"]
 
 FLOAT64 = "std_msgs/msg/Float64"
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -66,6 +66,7 @@ class QoS:
 OUTPUT_QOS = QoS()
 #: Commands: in lockstep each one is one period, and none may fall out of the queue.
 COMMAND_QOS = QoS(lockstep_depth=1000)
+CLOCK_QOS = QoS(depth=1)
 
 
 @dataclass(frozen=True)
@@ -137,7 +138,7 @@ TOPICS: tuple[Topic, ...] = (
     _output("motor_speed", "rad/s", "the motor's rotor relative to its housing, exactly 0.0 "
             "while it stalls", "motor"),
     Topic("/clock", "published", CLOCK, "s", "every publish period",
-          "sim time, while `publish_clock` is true", qos=QoS(depth=1)),
+          "sim time, while `publish_clock` is true", qos=CLOCK_QOS),
     Topic("diagnostics", "published", DIAGNOSTIC_ARRAY, "", "1 Hz",
           "see [Diagnostics](#diagnostics)"),
 )

@@ -49,7 +49,7 @@ class OutputBag:
                                  "type_description_hash": msgdefs.type_hash(t)}
                                 for t in (catalogue.FLOAT64, catalogue.JOINT_STATE))
         self.writer = BagWriter(path, compression=compression)
-        qos = [publisher_profile(10)]
+        qos = [publisher_profile(catalogue.OUTPUT_QOS.depth)]
         col = HYDRAULIC_COLUMN if hydraulics else AXIAL_COLUMN if axial else COLUMN
         self._scalars = [("/" + name, col[field]) for name, field
                          in catalogue.scalar_topics(axial, hydraulics, motor).items()]

@@ -81,16 +81,17 @@ PREPARE_WAIT_S = 0.5
 #: SCHED_FIFO priority tried for the pacing thread in real-time mode (0 disables).
 RT_PRIORITY = int(os.environ.get("DRILL_SIM_RT_PRIORITY", "10") or 0)
 
-OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=catalogue.OUTPUT_QOS.depth,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
 COMMAND_QOS = OUTPUT_QOS
 #: Lockstep: each command is one period, so none may fall out of a short queue while the
 #: executor is busy (a lost one would stall the controller's loop, which waits for outputs).
-LOCKSTEP_COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+LOCKSTEP_COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST,
+                                  depth=catalogue.COMMAND_QOS.lockstep_depth,
                                   reliability=ReliabilityPolicy.RELIABLE,
                                   durability=DurabilityPolicy.VOLATILE)
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=catalogue.CLOCK_QOS.depth,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 
