@@ -82,15 +82,17 @@ class SurfaceWob:
 
     def sample(self, t: float, hook_load: float, *, off_bottom: bool, speed: float,
                block_speed: float, flow: float | None = None) -> None:
-        """One hook-load sample (N) at time ``t`` (s) and the conditions it was taken in
-        (see ``ready``); NaN values break the window."""
+        """One hook-load sample (N) at time ``t`` (s) with the conditions at that time (see
+        ``ready``); NaN values break the window. A sample off the window's mean speed or
+        flow starts a new window."""
         if not self.zeroing:
             return
-        if not (math.isfinite(hook_load) and self.ready(off_bottom, speed, block_speed, flow)):
+        fits = math.isfinite(hook_load) and self.ready(off_bottom, speed, block_speed, flow)
+        if not fits and self._n:
             self._restart()
-            if not (math.isfinite(hook_load) and self.ready(off_bottom, speed, block_speed,
-                                                            flow)):
-                return
+            fits = math.isfinite(hook_load) and self.ready(off_bottom, speed, block_speed, flow)
+        if not fits:
+            return
         if self._n == 0:
             self._t0 = t
         self._n += 1
