@@ -196,9 +196,9 @@ def joints(axial: bool, motor: bool = False) -> tuple[tuple[str, ...], tuple[str
 @dataclass(frozen=True)
 class Channel:
     """A surface sensor channel, published on ``surface/<name>``: the exact output field it
-    measures (its name), SI unit, the feature it needs (``axial``, ``hydraulics`` or ""),
-    the defaults of ``sensors.<name>.*`` (noise std and resolution in the unit, rate in Hz,
-    delay and filter time constant in s; sources in docs/sensors.md), the WITS record 01
+    measures (its name), SI unit, the feature it needs (``axial``, ``hydraulics``, ``motor``
+    or ""), the defaults of ``sensors.<name>.*`` (noise std and resolution in the unit, rate
+    in Hz, delay and filter time constant in s; sources in docs/sensors.md), the WITS record 01
     item it fills ("" for none) and the controller measurement it is under
     ``measurements: surface`` ("" for none)."""
 

@@ -56,7 +56,8 @@ class SensorParams:
     def from_values(cls, v: dict[str, Any]) -> SensorParams:
         """ConfigError naming the parameter."""
         axial, hydraulics = bool(v["axial.enabled"]), bool(v["hydraulics.enabled"])
-        has = {"": True, "axial": axial, "hydraulics": hydraulics}
+        has = {"": True, "axial": axial, "hydraulics": hydraulics,
+               "motor": bool(v["motor.enabled"])}
         channels = tuple(ChannelParams.from_values(v, c.name, i)
                          for i, c in enumerate(catalogue.SURFACE_CHANNELS) if has[c.needs])
         memory = v["downhole_memory.rate_hz"]
