@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 
 from drill_sim_ros import layout
-from drill_sim_ros.bag import cdr
 from drill_sim_ros.bag.reader import BagReader
 
 LAYOUT = Path(__file__).resolve().parents[1] / "foxglove" / "drill_sim_ros.json"
@@ -44,15 +43,20 @@ def boxes(node: dict, x: float, y: float, w: float, h: float):
 def read_bag(path: Path) -> dict[str, np.ndarray]:
     """'/topic.data' series as (t, value) arrays, and the phase-plane script's output, from
     the Float64 topics and /joint_states of a bag (t in s from the first message)."""
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
+
     series: dict[str, list] = {}
     t0 = None
     for m in BagReader(path).messages():
         t0 = m.log_time_ns if t0 is None else t0
         t = (m.log_time_ns - t0) * 1e-9
         if m.type_name == "std_msgs/msg/Float64":
-            series.setdefault(f"{m.topic}.data", []).append((t, cdr.decode_float64(m.data)))
+            value = deserialize_message(m.data, Float64).data
+            series.setdefault(f"{m.topic}.data", []).append((t, value))
         elif m.topic == "/joint_states":
-            js = cdr.decode_joint_state(m.data)
+            js = deserialize_message(m.data, JointState)
             series.setdefault(f"{layout.PHASE_PLANE_TOPIC}.twist", []).append(
                 (t, js.position[0] - js.position[1]))
             series.setdefault(f"{layout.PHASE_PLANE_TOPIC}.bit_speed", []).append(
