@@ -20,7 +20,9 @@ PACKAGE = "drill_sim_ros"
 
 #: Layers that import nothing else of the package but the modules listed: the pure physics
 #: core, the bag I/O and the WITS feed (their own errors are inside them). Physics and the
-#: WITS feed take their parameter vocabulary from paramspec; the bag writer names the
+#: WITS feed take their parameter vocabulary from paramspec and their topics and channels
+#: from the catalogue (a leaf that imports only paramspec); the WITS feed takes the surface
+#: WOB's rule from surface_wob (a leaf that imports nothing); the bag writer names the
 #: package's version (the root ``__init__``, which holds only that) in each MCAP header.
 SELF_CONTAINED = {
     "drill_sim_ros.physics": {"drill_sim_ros.paramspec", "drill_sim_ros.catalogue"},
