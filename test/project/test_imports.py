@@ -27,6 +27,8 @@ PACKAGE = "drill_sim_ros"
 SELF_CONTAINED = {
     "drill_sim_ros.physics": {"drill_sim_ros.paramspec", "drill_sim_ros.catalogue"},
     "drill_sim_ros.bag": {"drill_sim_ros"},
+    "drill_sim_ros.catalogue": {"drill_sim_ros.paramspec"},
+    "drill_sim_ros.surface_wob": set(),
     "drill_sim_ros.wits": {"drill_sim_ros.paramspec", "drill_sim_ros.catalogue",
                            "drill_sim_ros.surface_wob"},
 }
