@@ -1,10 +1,45 @@
 """ament_python / pip packaging for drill_sim_ros."""
 
+import runpy
 from glob import glob
+from pathlib import Path
 
 from setuptools import find_packages, setup
+from setuptools.command.develop import develop
+from setuptools.command.install_scripts import install_scripts
 
 PACKAGE = "drill_sim_ros"
+
+# The seven nodes' executables (drill_sim_ros/nodes/start.py). Two routes install them:
+# - pip (`pip install .`, `pip install -e .`) builds a wheel and writes the console scripts
+#   of its metadata onto the PATH: the prefixed names `drill-sim-rig`, `drill-sim-controller`...
+# - the ament route (colcon runs `setup.py install` or, with --symlink-install, `setup.py
+#   develop`; setup.cfg sends the scripts to lib/drill_sim_ros) writes the same scripts under
+#   the short names that `ros2 run drill_sim_ros rig` and launch files look for.
+# The node names and the prefix come from start.py, run as a file (the package is not imported).
+START = runpy.run_path(str(Path(__file__).resolve().parent / PACKAGE / "nodes" / "start.py"))
+NODES, PREFIX, pip_name = START["NODES"], START["PREFIX"], START["pip_name"]
+
+
+def ament_name(script: str) -> str:
+    """The script name in lib/drill_sim_ros: ``drill-sim-rig`` -> ``rig``."""
+    node = script.removeprefix(PREFIX)
+    return node if node in NODES else script
+
+
+class InstallScripts(install_scripts):
+    """``setup.py install``'s scripts under their ament names."""
+
+    def write_script(self, script_name, contents, mode="t", *args):
+        super().write_script(ament_name(script_name), contents, mode, *args)
+
+
+class Develop(develop):
+    """``setup.py develop``'s scripts under their ament names."""
+
+    def write_script(self, script_name, contents, mode="t", *args, **kwargs):
+        super().write_script(ament_name(script_name), contents, mode, *args, **kwargs)
+
 
 setup(
     name=PACKAGE,
@@ -39,17 +74,11 @@ setup(
                 "dynamics, controllers, an auto-driller, MCAP bags and sweeps.",
     license="Apache-2.0",
     python_requires=">=3.10",
+    cmdclass={"install_scripts": InstallScripts, "develop": Develop},
     entry_points={
-        "console_scripts": [
-            "drill-sim = drill_sim_ros.cli:main",
-            "rig = drill_sim_ros.nodes.start:rig",
-            "controller = drill_sim_ros.nodes.start:controller",
-            "recorder = drill_sim_ros.nodes.start:recorder",
-            "replay = drill_sim_ros.nodes.start:replay",
-            "foxglove = drill_sim_ros.nodes.start:foxglove",
-            "wits = drill_sim_ros.nodes.start:wits",
-            "policy = drill_sim_ros.nodes.start:policy",
-        ],
+        "console_scripts": ["drill-sim = drill_sim_ros.cli:main",
+                            *(f"{pip_name(node)} = drill_sim_ros.nodes.start:{node}"
+                              for node in NODES)],
         # Registers drill_sim_ros/StickSlip-v0 and AutoDriller-v0 for tools that load this
         # group; Gymnasium itself registers them when drill_sim_ros.envs is imported.
         "gymnasium.envs": ["drill_sim_ros = drill_sim_ros.envs:register_envs"],

@@ -35,6 +35,7 @@ import psutil
 from processes import stop  # bench/processes.py, beside this file
 
 from drill_sim_ros.bag.reader import BagReader
+from drill_sim_ros.nodes.start import pip_name
 
 BIN = Path(sys.executable).parent
 
@@ -110,7 +111,7 @@ EXECUTORS = ("events", "single_threaded")
 def _start_recorder(out: Path, topics: list[str], compression: str, executor: str,
                     *extra: str):
     cmd = [
-        str(BIN / "recorder"),
+        str(BIN / pip_name("recorder")),
         "--ros-args",
         "--log-level",
         "warn",
@@ -202,7 +203,8 @@ def _start_rig(tmp: Path) -> subprocess.Popen:
     params = tmp / "rig_1khz.yaml"
     params.write_text(RIG_PARAMS)
     rig = subprocess.Popen(
-        [str(BIN / "rig"), "--ros-args", "--log-level", "warn", "--params-file", str(params)],
+        [str(BIN / pip_name("rig")), "--ros-args", "--log-level", "warn", "--params-file",
+         str(params)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,

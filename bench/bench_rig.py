@@ -4,7 +4,8 @@
                               [--fast-seconds S] [--lockstep-seconds S]
 
 Run it inside ``tools/isolated`` (``make bench`` does). The rig runs as its own process
-(``.venv/bin/rig``); this process is the observer or the controller, i.e. "another process".
+(``.venv/bin/drill-sim-rig``); this process is the observer or the controller, i.e. "another
+process".
 
 - ``real_time``: rate_hz 1000, publish_rate_hz 1000 for ``--memory-seconds`` (default: as
   long as ``--realtime-seconds``; 600 for a soak), with the timing figures over the first
@@ -61,6 +62,7 @@ from std_msgs.msg import Float64
 
 from drill_sim_ros.nodes.main import make_executor
 from drill_sim_ros.nodes.rig import RT_PRIORITY
+from drill_sim_ros.nodes.start import pip_name
 
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 QOS = QoSProfile(depth=1000)
@@ -70,7 +72,7 @@ EXECUTORS = ("events", "single_threaded")
 
 
 def node_command(name: str) -> list[str]:
-    exe = Path(sys.executable).parent / name
+    exe = Path(sys.executable).parent / pip_name(name)
     return [str(exe)] if exe.exists() else [sys.executable, "-m", f"drill_sim_ros.nodes.{name}"]
 
 

@@ -43,6 +43,8 @@ from pathlib import Path
 
 from run_all import host  # bench/run_all.py: the script directory is on sys.path
 
+from drill_sim_ros.nodes.start import pip_name
+
 BIN = Path(sys.executable).parent
 GRACE = 5.0  # s: the watchdog's STOP_GRACE
 ALIVE = 10.0  # s after the signal: a hang the watchdog did not end
@@ -54,7 +56,7 @@ def _hog() -> None:
 
 
 def _start(name: str, executor: str, out: Path) -> subprocess.Popen:
-    args = [str(BIN / name), "--ros-args", "-p", f"executor:={executor}"]
+    args = [str(BIN / pip_name(name)), "--ros-args", "-p", f"executor:={executor}"]
     if name == "rig":
         args += ["-p", "real_time_factor:=1.0"]
     elif name == "controller":

@@ -1,5 +1,9 @@
 """Console entry points of the nodes: SIGINT/SIGTERM are taken first thing.
 
+One function per node of :data:`NODES`, named after it. setup.py installs each as
+``drill-sim-NAME`` (:func:`pip_name`) on the PATH for pip and as ``NAME`` in
+``lib/drill_sim_ros`` for ``ros2 run`` (colcon).
+
 Importing rclpy and the message packages takes about half a second; a signal in that time
 would otherwise print a ``KeyboardInterrupt`` traceback (or kill the process with the
 signal's status). These entry points install a handler that ends the process quietly with
@@ -15,6 +19,14 @@ import importlib
 import os
 import signal
 import sys
+
+NODES = ("rig", "controller", "recorder", "replay", "foxglove", "wits", "policy")
+PREFIX = "drill-sim-"  # the nodes' console scripts on pip's route
+
+
+def pip_name(node: str) -> str:
+    """The console script ``pip install`` puts on the PATH for ``node``: ``drill-sim-rig``."""
+    return PREFIX + node
 
 
 def _quit(signum: int, frame: object) -> None:

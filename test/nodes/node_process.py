@@ -13,12 +13,14 @@ import sys
 import time
 from pathlib import Path
 
+from drill_sim_ros.nodes.start import pip_name
+
 TIMEOUT = 60.0  # s: waiting for a line, or for the process to exit
 
 
 def command(name: str) -> list[str]:
     """How to start the node executable ``name``."""
-    installed = Path(sys.executable).parent / name
+    installed = Path(sys.executable).parent / pip_name(name)
     if installed.exists():
         return [str(installed)]
     return [sys.executable, "-m", f"drill_sim_ros.nodes.{name}"]

@@ -12,8 +12,10 @@ from pathlib import Path
 
 import pytest
 
+from drill_sim_ros.nodes.start import pip_name
+
 ROOT = Path(__file__).resolve().parents[2]
-INSTALLED = Path(sys.executable).parent / "policy"
+INSTALLED = Path(sys.executable).parent / pip_name("policy")
 #: The console script where this tree is installed, else its entry point run the same way.
 COMMAND = [str(INSTALLED)] if INSTALLED.exists() else [
     sys.executable, "-c", "import sys; from drill_sim_ros.nodes.start import policy; "

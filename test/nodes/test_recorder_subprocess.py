@@ -19,12 +19,13 @@ from std_msgs.msg import Float64
 from drill_sim_ros import topics
 from drill_sim_ros.bag import api
 from drill_sim_ros.bag.reader import BagReader
+from drill_sim_ros.nodes.start import pip_name
 
 from .ros_graph import RosGraph
 
 BIN = Path(sys.executable).parent
-RECORDER = BIN / "recorder"
-RIG = BIN / "rig"
+RECORDER = BIN / pip_name("recorder")
+RIG = BIN / pip_name("rig")
 TIMEOUT = 60.0
 
 pytestmark = pytest.mark.skipif(not RECORDER.exists(), reason="recorder not installed")

@@ -17,8 +17,9 @@ from std_msgs.msg import Float64
 from drill_sim_ros.bag import cdr, qos
 from drill_sim_ros.bag.reader import BagReader
 from drill_sim_ros.bag.writer import BagWriter
+from drill_sim_ros.nodes.start import pip_name
 
-REPLAY = Path(sys.executable).parent / "replay"
+REPLAY = Path(sys.executable).parent / pip_name("replay")
 TIMEOUT = 60.0
 N = 30
 

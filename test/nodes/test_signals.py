@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from drill_sim_ros.nodes.start import pip_name
+
 BIN = Path(sys.executable).parent
 EXECUTABLES = ("rig", "controller", "recorder")
 SAMPLE = (0.2, 0.3, 0.4, 0.45, 0.6, 1.0, 1.6)  # after CPython start-up even under load
@@ -21,7 +23,7 @@ SWEEP = tuple(round(0.1 + 0.05 * k, 2) for k in range(39))
 
 
 def _signal_at(exe, sig, at, tmp_path, executor):
-    args = [str(BIN / exe), "--ros-args", "-p", f"executor:={executor}"]
+    args = [str(BIN / pip_name(exe)), "--ros-args", "-p", f"executor:={executor}"]
     if exe == "recorder":
         args += ["-p", f"output:={tmp_path / 'bag'}"]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -39,8 +41,8 @@ def _signal_at(exe, sig, at, tmp_path, executor):
 
 
 def _check(exe, tmp_path):
-    if not (BIN / exe).exists():
-        pytest.skip(f"{exe} is not installed next to {sys.executable}")
+    if not (BIN / pip_name(exe)).exists():
+        pytest.skip(f"{pip_name(exe)} is not installed next to {sys.executable}")
 
 
 @pytest.mark.parametrize("executor", ["events", "single_threaded"])

@@ -15,6 +15,8 @@ import pytest
 from catkin_pkg.package import parse_package
 from packaging.requirements import Requirement
 
+from drill_sim_ros.nodes.start import pip_name
+
 from .distributions import closure, link_distribution, setup_kwargs
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -116,8 +118,8 @@ def test_declared_requirements_run_the_nodes(bare_venv, tmp_path, exe, ready):
             "wits": ["--ros-args", "-p", "port:=0"]}[exe]
     log = tmp_path / "log.txt"
     with log.open("w") as out:
-        proc = subprocess.Popen([str(bare_venv / "bin" / exe), *args], cwd=tmp_path, env=env,
-                                stdout=out, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen([str(bare_venv / "bin" / pip_name(exe)), *args], cwd=tmp_path,
+                                env=env, stdout=out, stderr=subprocess.STDOUT)
         try:
             deadline = time.monotonic() + 300
             while ready not in log.read_text() and proc.poll() is None \

@@ -4,6 +4,8 @@
 import ast
 from pathlib import Path
 
+from drill_sim_ros.nodes.start import NODES
+
 LAUNCH = Path(__file__).resolve().parents[2] / "launch" / "rig_demo.launch.py"
 
 
@@ -30,7 +32,8 @@ def test_launch_file_starts_rig_controller_recorder():
     assert "use_sim_time" in ast.unparse(controller["parameters"])
 
 
-def test_launch_executables_are_console_scripts():
-    setup = (LAUNCH.parents[1] / "setup.py").read_text()
-    for exe in ("rig", "controller", "recorder"):
-        assert f'"{exe} = drill_sim_ros.' in setup
+def test_launch_executables_are_the_ament_names():
+    """launch_ros finds executables as ``ros2 run`` does, under lib/drill_sim_ros by their
+    short names (test_package.py checks that colcon installs them there)."""
+    nodes = list(_nodes(ast.parse(LAUNCH.read_text())))
+    assert {ast.literal_eval(n["executable"]) for n in nodes} <= set(NODES)

@@ -24,6 +24,7 @@ from pathlib import Path
 import pytest
 
 from drill_sim_ros import topics
+from drill_sim_ros.nodes.start import NODES, pip_name
 
 from .distributions import closure, link_distribution, setup_kwargs
 
@@ -32,7 +33,6 @@ pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = "config/paper_table1.yaml"
 DURATION, RECORD_RATE = 5, 100  # the CLI's default record rate, Hz
-NODES = ("rig", "controller", "recorder", "replay", "foxglove", "wits", "policy")
 #: What is left out of the source copy when ROOT is not a git checkout.
 NOT_SOURCE = (".git", ".venv", "build", "install", "log", "demo_output", "*.egg-info",
               "__pycache__", ".pytest_cache", ".hypothesis")
@@ -153,10 +153,17 @@ def test_drill_sim_simulate_writes_a_bag_rosbags_reads(installed, tmp_path):
     assert _contents(bag) == _contents(reference)
 
 
+def test_pip_puts_only_prefixed_executables_on_the_path(installed):
+    prefix, _ = installed
+    scripts = {p.name for p in (prefix / "bin").iterdir()}
+    assert {"drill-sim", *map(pip_name, NODES)} <= scripts
+    assert not scripts & set(NODES)  # no generic `rig`, `controller`, ...
+
+
 @pytest.mark.parametrize("exe", NODES)
 def test_node_executables_say_they_need_ros(installed, exe):
     prefix, _ = installed
-    run = subprocess.run([str(prefix / "bin" / exe)], env=_env(), capture_output=True,
+    run = subprocess.run([str(prefix / "bin" / pip_name(exe))], env=_env(), capture_output=True,
                          text=True, timeout=120)
     assert run.returncode == 2, run.stderr
     lines = run.stderr.strip().splitlines()
