@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
-"""Write the parameter tables of docs/parameters.md and docs/sensors.md from the parameter
-specifications.
+"""Write the parameter tables of docs/parameters.md, docs/sensors.md and docs/nodes.md from
+the parameter specifications.
 
     python tools/parameter_tables.py           # rewrite the pages in place
     python tools/parameter_tables.py --check   # exit 1 if a page is out of date
 
 Each table sits between ``<!-- BEGIN NAME parameters -->`` and ``<!-- END NAME
 parameters -->`` (NAME is ``rig`` or ``controller`` in parameters.md; ``sensors``,
-``telemetry`` or ``measurements`` in sensors.md); the text between is
+``telemetry`` or ``measurements`` in sensors.md; ``policy`` in nodes.md); the text between is
 ``drill_sim_ros.paramspec.markdown_table`` of that table, so the manual lists exactly the
 names, types, units, defaults and ranges the nodes declare and ``drill-sim`` accepts.
 """
@@ -21,6 +21,7 @@ from pathlib import Path
 
 from drill_sim_ros.control import CONTROLLER_PARAMETERS
 from drill_sim_ros.control.measurements import MEASUREMENT_PARAMETERS
+from drill_sim_ros.control.policy import POLICY_PARAMETERS
 from drill_sim_ros.paramspec import markdown_table
 from drill_sim_ros.physics.sensors import SENSOR_PARAMETERS
 from drill_sim_ros.physics.telemetry import TELEMETRY_PARAMETERS
@@ -33,6 +34,7 @@ PAGES = {
     ROOT / "docs" / "sensors.md": {"sensors": SENSOR_PARAMETERS,
                                    "telemetry": TELEMETRY_PARAMETERS,
                                    "measurements": MEASUREMENT_PARAMETERS},
+    ROOT / "docs" / "nodes.md": {"policy": POLICY_PARAMETERS},
 }
 
 
