@@ -1,10 +1,11 @@
 """Compiling a configuration's kernels before a run, with a notice when that takes long.
 
-numba compiles the step loop a configuration needs on its first call (10-25 s for a drive
-model and friction shape on a 2-core host) and loads it from its disk cache on every later
-one (well under a second). A run that starts with that compile looks hung; ``compile_kernels``
-does it up front and calls ``notice`` once if it is still going after ``after`` seconds, so
-the command line and the rig can say what is happening.
+numba compiles the step loop a configuration needs on its first call (seconds to tens of
+seconds for each new drive model and friction shape; docs/performance.md has the measured
+cold starts) and loads it from its disk cache on every later one. A run that starts with
+that compile looks hung; ``compile_kernels`` does it up front and calls ``notice`` once if
+it is still going after ``after`` seconds, so the command line and the rig can say what is
+happening.
 """
 
 from __future__ import annotations

@@ -41,6 +41,8 @@ BANNED: tuple[tuple[str, str, str], ...] = (
      "describes one host's bad moment, not the code"),
     ("this machine", r"\bthis machine\b",
      "ties a figure to an unnamed host; name it in bench/results/*.json"),
+    ("n-core host", r"\b(?:\d+|one|two|four|eight)-core\s+(?:host|machine|VM|box|laptop)\b",
+     "ties a figure to one host; name it in bench/results/*.json"),
     ("this VM", r"\bthis VM\b",
      "ties a figure to an unnamed host; name it in bench/results/*.json"),
     ("development VM", r"\bdevelopment VM\b",
@@ -194,6 +196,7 @@ def test_history_text_is_caught():
                         ("See issue 10 and #11.", "tracker number"),
                         ("Against the previous main (d2ba5f3).", "commit hash"),
                         ("Slower on this machine with another tenant.", "this machine"),
+                        ("It compiles in 20 s on a 2-core host.", "n-core host"),
                         ("The load average was 3.2 during the run.", "load average"),
                         ("The load average of 2.5 slowed it.", "load average")):
         assert label in {found for found, _ in hits(text)}, text
