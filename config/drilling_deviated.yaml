@@ -14,8 +14,10 @@
 #   hole value of soft-string torque-and-drag, Johancsik, Friesen & Dawson 1984): the hook load
 #   picks up and slacks off about +-14 % (mu tan 30 deg) around the free-rotating weight,
 #   rotation takes most of the drag, and the surface torque carries the wall's share. The bit starts 1 m off bottom, at rest.
-# Drive it with the controller's auto-driller: `controller --ros-args -p hoist_mode:=autodriller
-#   -p wob_setpoint:=60000.0` (docs/controllers.md).
+# Drive it with the controller's auto-driller (docs/controllers.md), started with this file
+#   for its `controller` section: `ros2 run drill_sim_ros controller --ros-args --params-file
+#   config/drilling_deviated.yaml -p hoist_mode:=autodriller -p wob_setpoint:=60000.0`
+#   (`drill-sim-controller` on the pip route).
 rig:
   ros__parameters:
     rate_hz: 1000.0
@@ -63,3 +65,12 @@ rig:
       inertia: 2900.0
       speed_setpoint: 12.0
       max_speed: 40.0
+
+# The controller beside this rig: it holds the rig's speed and commands nothing the rig's
+# drive.max_speed refuses (the controller's own defaults are the paper case's 50 rad/s).
+controller:
+  ros__parameters:
+    setpoint: 12.0          # rad/s, the rig's drive.speed_setpoint
+    max_speed: 40.0         # rad/s, the rig's drive.max_speed
+    profile:
+      speeds: [0.0, 12.0]   # rad/s, the profile mode's ramp up to the setpoint

@@ -13,8 +13,10 @@
 #   leakage of 1.6e-9 m^3/s per Pa (the speed falls 30 % from no load to the maximum
 #   differential pressure). Stalled, the whole flow leaks past the rotor: 20.8 MPa across it.
 #   The top drive turns the string at 6 rad/s (57 rev/min); the bit at that plus the rotor.
-# Drive it with the controller's auto-driller (docs/controllers.md), or with cmd_flow_rate
-#   and cmd_block_speed by hand.
+# Drive it with the controller's auto-driller (docs/controllers.md), started with this file
+#   for its `controller` section: `ros2 run drill_sim_ros controller --ros-args --params-file
+#   config/drilling_motor.yaml -p hoist_mode:=autodriller` (`drill-sim-controller` on the pip route),
+#   or with cmd_flow_rate and cmd_block_speed by hand.
 rig:
   ros__parameters:
     rate_hz: 1000.0
@@ -79,3 +81,12 @@ rig:
       inertia: 2900.0
       speed_setpoint: 6.0
       max_speed: 40.0
+
+# The controller beside this rig: it holds the rig's speed and commands nothing the rig's
+# drive.max_speed refuses (the controller's own defaults are the paper case's 50 rad/s).
+controller:
+  ros__parameters:
+    setpoint: 6.0          # rad/s, the rig's drive.speed_setpoint
+    max_speed: 40.0         # rad/s, the rig's drive.max_speed
+    profile:
+      speeds: [0.0, 6.0]   # rad/s, the profile mode's ramp up to the setpoint

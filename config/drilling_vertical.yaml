@@ -11,8 +11,10 @@
 #   loop gain (docs/controllers.md, "The auto-driller").
 #   Mud 1,200 kg/m^3 (buoyancy factor 0.846). The hole is 2,929.9 m deep; the bit starts 1 m
 #   off bottom, at rest.
-# Drive it with the controller's auto-driller: `controller --ros-args -p hoist_mode:=autodriller
-#   -p wob_setpoint:=60000.0` (docs/controllers.md).
+# Drive it with the controller's auto-driller (docs/controllers.md), started with this file
+#   for its `controller` section: `ros2 run drill_sim_ros controller --ros-args --params-file
+#   config/drilling_vertical.yaml -p hoist_mode:=autodriller -p wob_setpoint:=60000.0`
+#   (`drill-sim-controller` on the pip route).
 rig:
   ros__parameters:
     rate_hz: 1000.0
@@ -60,3 +62,12 @@ rig:
       inertia: 2900.0
       speed_setpoint: 12.0
       max_speed: 40.0
+
+# The controller beside this rig: it holds the rig's speed and commands nothing the rig's
+# drive.max_speed refuses (the controller's own defaults are the paper case's 50 rad/s).
+controller:
+  ros__parameters:
+    setpoint: 12.0          # rad/s, the rig's drive.speed_setpoint
+    max_speed: 40.0         # rad/s, the rig's drive.max_speed
+    profile:
+      speeds: [0.0, 12.0]   # rad/s, the profile mode's ramp up to the setpoint
