@@ -41,8 +41,16 @@ def _describe(path: Path) -> str:
         if len(fields) > 5 and fields[1] == "FLOCK" and fields[5] == key:
             pid = fields[4]
             try:
-                name = Path(f"/proc/{pid}/comm").read_text().strip()
+                name = _program(pid)
             except OSError:
                 return f"process {pid}"
             return f"process {pid} ({name})"
     return "another process"
+
+
+def _program(pid: str) -> str:
+    """The process's program name: the kernel's ``comm`` (cut to 15 characters, as for
+    ``drill-sim-recorder``), completed from the command line's argument that it begins."""
+    comm = Path(f"/proc/{pid}/comm").read_text().strip()
+    args = Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace").split("\0")
+    return next((Path(a).name for a in args if Path(a).name.startswith(comm)), comm)

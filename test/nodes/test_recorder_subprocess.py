@@ -144,7 +144,7 @@ def test_reindex_refuses_a_bag_a_live_recorder_writes(tmp_path, probe):
                              capture_output=True, text=True, timeout=TIMEOUT)
         lines = run.stderr.strip().splitlines()
         assert run.returncode == 2 and len(lines) == 1, run.stderr
-        assert f"still being written by process {proc.pid} (recorder)" in lines[0]
+        assert f"still being written by process {proc.pid} ({RECORDER.name})" in lines[0]
         assert not (bag / "metadata.yaml").exists()
     finally:
         proc.send_signal(signal.SIGINT)
