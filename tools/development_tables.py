@@ -44,7 +44,7 @@ GENERATED: tuple[tuple[str, str, str, str], ...] = (
     ("`docs/development.md` (parameter tables, generated files)",
      "the parameter tables in the code and this list", "`python tools/development_tables.py`",
      "`test/project/test_development_tables.py` (`--check`)"),
-    ("`docs/performance.md` (results table), `README.md` (headline figures)",
+    ("`docs/performance.md` (headline figures, results table)",
      "the committed `bench/results/latest.json`", "`python tools/performance_tables.py`",
      "`test/project/test_performance_tables.py`"),
     ("`foxglove/drill_sim_ros.json`", "`drill_sim_ros/layout.py`",

@@ -1,20 +1,20 @@
 #!/usr/bin/env python3
 """Write the performance tables from the committed bench results file.
 
-    python tools/performance_tables.py                 # rewrite docs/performance.md and README.md
-    python tools/performance_tables.py --check         # exit 1 if either is out of date
+    python tools/performance_tables.py                 # rewrite docs/performance.md
+    python tools/performance_tables.py --check         # exit 1 if it is out of date
     python tools/performance_tables.py [--check] FILE  # only FILE
 
 The results file is what ``make bench`` (``bench/run_all.py``) writes:
 ``bench/results/latest.json``. Two blocks are generated from it:
 
-- ``<!-- BEGIN results table -->`` ... ``<!-- END results table -->`` in docs/performance.md:
-  every figure the project has a target for, the target, the figure, the floor or comparison
+- ``<!-- BEGIN headline figures -->`` ... ``<!-- END headline figures -->`` at the top of
+  docs/performance.md: a few headline figures, each with what it is measured against and
+  the host named;
+- ``<!-- BEGIN results table -->`` ... ``<!-- END results table -->`` further down: every
+  figure the project has a target for, the target, the figure, the floor or comparison
   measured beside it in the same run, and whether the target is met, under a line naming the
-  host;
-- ``<!-- BEGIN headline figures -->`` ... ``<!-- END headline figures -->`` in README.md: a
-  few headline figures, each with what it is measured against, the host named, and a link to
-  docs/performance.md.
+  host.
 
 A figure the table needs and the file lacks (a bench that failed or did not run) is an error
 naming the key, never a blank cell. Exit status: 0 written or up to date, 1 out of date
@@ -33,7 +33,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results" / "latest.json"
 DOC = ROOT / "docs" / "performance.md"
-README = ROOT / "README.md"
 #: The results file's format this script reads (``bench/run_all.py``'s ``SCHEMA``).
 SCHEMA = 1
 RESULTS_BLOCK, HEADLINE_BLOCK = "results table", "headline figures"
@@ -354,7 +353,7 @@ def results_table(r: Results) -> str:
 
 
 def headline_table(r: Results) -> str:
-    """README.md's block: six figures, each beside what it is measured against."""
+    """The headline block: six figures, each beside what it is measured against."""
     g = r
     kernel = "results.sweep.batch_kernel_paper_case_1khz.pair_of_paper_cases"
     minimal = g("results.sweep.step_floor_paper_case_1khz.minimal_rk4.median_ns_per_step")
@@ -394,8 +393,7 @@ def headline_table(r: Results) -> str:
     lines += ["", f"One {kind} of `bench/run_all.py` on {g('host.cpu_model')}, "
               f"{h.get('cores')} cores, {g('host.os')}, Python {g('host.python')}: figures "
               "move with the host, ratios to their floors much less. Method, targets and "
-              "every figure: "
-              "[docs/performance.md](docs/performance.md)."]
+              "every figure: below."]
     return "\n".join(lines) + "\n"
 
 
@@ -403,7 +401,7 @@ BLOCKS: dict[str, Callable[[Results], str]] = {RESULTS_BLOCK: results_table,
                                                 HEADLINE_BLOCK: headline_table}
 #: The blocks each known file must hold; another file given on the command line gets the
 #: blocks whose markers it has.
-REQUIRED = {DOC: (RESULTS_BLOCK,), README: (HEADLINE_BLOCK,)}
+REQUIRED = {DOC: (HEADLINE_BLOCK, RESULTS_BLOCK)}
 
 
 def _pattern(name: str) -> re.Pattern:
@@ -438,9 +436,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="only check, write nothing")
     parser.add_argument("--results", type=Path, default=RESULTS, help="the results file")
     parser.add_argument("files", nargs="*", type=Path,
-                        help="files to render (default: docs/performance.md and README.md)")
+                        help="files to render (default: docs/performance.md)")
     args = parser.parse_args(argv)
-    files = args.files or [DOC, README]
+    files = args.files or [DOC]
     try:
         r = load(args.results)
         stale = []

@@ -1,4 +1,4 @@
-"""docs/performance.md's results table and README.md's headline figures match the committed
+"""docs/performance.md's headline figures and results table match the committed
 bench results file (``tools/performance_tables.py``), and the rendering says what the
 figures are: met or not, a missing figure or marker a one-line error."""
 
@@ -125,22 +125,23 @@ def test_docs_performance_matches_the_results_file():
     assert run.returncode == 0, run.stderr
 
 
-def test_readme_headline_figures():
-    """README.md's block matches the results file when README has the markers; without them,
-    the renderer fills the block of a small README and leaves the rest as it is."""
+def test_headline_figures_head_docs_performance():
+    """The headline block sits at the top of docs/performance.md, before the results table,
+    and renders a small page's block in place, leaving the rest as it is; README.md carries
+    no measured figures (it links to the page)."""
     results = pt.load()
+    page = (ROOT / "docs" / "performance.md").read_text(encoding="utf-8")
+    assert pt.render(page, results, [pt.HEADLINE_BLOCK]) == page
+    assert page.index(f"<!-- BEGIN {pt.HEADLINE_BLOCK} -->") \
+        < page.index(f"<!-- BEGIN {pt.RESULTS_BLOCK} -->")
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    if f"<!-- BEGIN {pt.HEADLINE_BLOCK} -->" in readme:
-        assert pt.render(readme, results, [pt.HEADLINE_BLOCK]) == readme, \
-            "README.md headline figures out of date: run python tools/performance_tables.py"
-        return
-    snippet = ("# drill_sim_ros\n\n## How fast\n\n<!-- BEGIN headline figures -->\nstale\n"
+    assert "<!-- BEGIN" not in readme and "(docs/performance.md)" in readme
+    snippet = ("# Performance\n\n<!-- BEGIN headline figures -->\nstale\n"
                "<!-- END headline figures -->\n\n## Next\n")
     out = pt.render(snippet, results, [pt.HEADLINE_BLOCK])
-    assert out.startswith("# drill_sim_ros\n\n## How fast\n\n<!-- BEGIN headline figures -->\n")
+    assert out.startswith("# Performance\n\n<!-- BEGIN headline figures -->\n")
     assert out.endswith("<!-- END headline figures -->\n\n## Next\n")
     assert "stale" not in out
-    assert "[docs/performance.md](docs/performance.md)" in out
     assert results("host.cpu_model") in out
     assert 5 <= len(_rows(out)) <= 7
     assert pt.render(out, results, [pt.HEADLINE_BLOCK]) == out
@@ -192,7 +193,7 @@ def test_headline_rows_are_ratios_or_figures_beside_their_floor():
     assert 5 <= len(rows) <= 7
     assert rows["lockstep with a Python controller in another process"][2] == \
         "0.83x the no-rig floor (3,000/s)"
-    assert "Test CPU" in block and "[docs/performance.md](docs/performance.md)" in block
+    assert "Test CPU" in block and block.rstrip().endswith("every figure: below.")
 
 
 def test_a_missing_figure_names_its_key():
