@@ -59,6 +59,14 @@ def test_the_nodes_are_the_node_modules_and_their_entry_points():
     assert listed == [(f".{node}", node) for node in NODES]
 
 
+def test_the_nodes_page_names_each_node_by_both_routes():
+    """docs/nodes.md's first table: every node, its ``ros2 run`` and its pip name."""
+    text = (ROOT / "docs" / "nodes.md").read_text(encoding="utf-8")
+    rows = [line.split(" | ") for line in text.split("\n\n")[2].splitlines()[2:]]
+    assert [(r[0], r[1], r[2]) for r in rows] == [
+        (f"| `{n}`", f"`ros2 run drill_sim_ros {n}`", f"`{pip_name(n)}`") for n in NODES]
+
+
 def test_pip_metadata_puts_prefixed_executables_on_the_path():
     """The console scripts of the installed metadata (what pip writes into bin/): drill-sim
     and drill-sim-NAME per node, no generic names such as ``rig``."""
