@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""Write docs/development.md's two generated tables: the package's parameter tables and the
-repository's generated files.
+"""Write docs/development.md's generated tables: the package's layout, its parameter tables
+and the repository's generated files.
 
     python tools/development_tables.py           # rewrite docs/development.md in place
     python tools/development_tables.py --check   # exit 1 if the page is out of date
 
-``parameter tables``: every module-level ``*_PARAMETERS`` / ``PARAMETERS`` assignment of a
+``package layout``: each subpackage of ``drill_sim_ros`` with its modules and each
+top-level module, with the first sentence of its docstring. ``parameter tables``: every
+module-level ``*_PARAMETERS`` / ``PARAMETERS`` assignment of a
 ``ParamSpec`` table in ``drill_sim_ros/`` (found with ``ast``, so a new table appears
 without editing this file), with its size, the node that declares it (directly or through a
 table that includes it) and the docs blocks that list all its rows. ``generated files``:
@@ -41,8 +43,9 @@ GENERATED: tuple[tuple[str, str, str, str], ...] = (
     ("`docs/sensors.md` (telemetry table)", "offline closed loops on "
      "`config/drilling_vertical.yaml`", "`python tools/telemetry_table.py`",
      "`test/project/test_telemetry_table.py` (`--check`)"),
-    ("`docs/development.md` (parameter tables, generated files)",
-     "the parameter tables in the code and this list", "`python tools/development_tables.py`",
+    ("`docs/development.md` (package layout, parameter tables, generated files)",
+     "the package's modules and docstrings, the parameter tables in the code and this list",
+     "`python tools/development_tables.py`",
      "`test/project/test_development_tables.py` (`--check`)"),
     ("`docs/performance.md` (headline figures, results table)",
      "the committed `bench/results/latest.json`", "`python tools/performance_tables.py`",
@@ -124,6 +127,28 @@ def parameter_tables() -> str:
     return "\n".join(rows) + "\n"
 
 
+def _summary(path: Path) -> str:
+    """The first sentence of a module's docstring, in Markdown."""
+    doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
+    paragraph = " ".join(doc.split("\n\n")[0].split())
+    sentence = re.split(r"(?<=\.)\s+(?=[A-Z`])", paragraph)[0]  # not after "Fig. 5"
+    return re.sub(r":\w+:`~?([^`]+)`", r"`\1`", sentence.replace("``", "`"))
+
+
+def package_layout() -> str:
+    """The Markdown table of the package: each subpackage with its modules, each top-level
+    module, with the first sentence of its docstring."""
+    rows = ["| where | what |", "|---|---|"]
+    for init in sorted(PACKAGE.glob("*/__init__.py")):
+        modules = sorted(p.stem for p in init.parent.glob("*.py") if p.stem != "__init__")
+        rows.append(f"| `drill_sim_ros/{init.parent.name}/` | {_summary(init)} Modules: "
+                    + ", ".join(f"`{m}`" for m in modules) + " |")
+    for module in sorted(PACKAGE.glob("*.py")):
+        if module.stem != "__init__":
+            rows.append(f"| `drill_sim_ros/{module.name}` | {_summary(module)} |")
+    return "\n".join(rows) + "\n"
+
+
 def generated_files() -> str:
     """The Markdown table of :data:`GENERATED`."""
     rows = ["| file | generated from | by | checked by |", "|---|---|---|---|"]
@@ -133,7 +158,8 @@ def generated_files() -> str:
 
 def render(text: str) -> str:
     """``text`` (of docs/development.md) with both blocks replaced by what the code gives."""
-    for name, body in (("parameter tables", parameter_tables()),
+    for name, body in (("package layout", package_layout()),
+                       ("parameter tables", parameter_tables()),
                        ("generated files", generated_files())):
         pattern = re.compile(rf"(<!-- BEGIN {name} -->\n)(.*?)(<!-- END {name} -->)", re.S)
         if not pattern.search(text):
