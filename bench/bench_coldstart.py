@@ -10,7 +10,7 @@ fresh processes whose ``NUMBA_CACHE_DIR`` is a new, empty directory:
   60``, the README's first command;
 - ``sweep``: from starting ``drill-sim sweep config/sweeps/paper_map.yaml --workers 2`` to
   the first row of its ``results.csv`` (then it is interrupted);
-- ``rig``: from starting ``rig --ros-args --params-file config/paper_table1.yaml`` to the
+- ``rig``: from starting ``drill-sim-rig --ros-args --params-file config/paper_table1.yaml`` to the
   first ``joint_states`` message this process receives (ROS: run it under tools/isolated);
 
 then each again with the cache the cold run filled (``warm``). The trees are measured in
