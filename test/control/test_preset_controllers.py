@@ -4,12 +4,17 @@ preset's comment says: the node's defaults with the preset's own ``controller`` 
 
 import re
 import shlex
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
 
 from drill_sim_ros.control import Settings
 from drill_sim_ros.control.tuning import load_rig_config
+from drill_sim_ros.nodes.start import pip_name
 from drill_sim_ros.paramfile import load_param_file, typed_scalar
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
@@ -54,3 +59,31 @@ def test_a_preset_with_a_controller_section_says_to_start_the_controller_with_it
             values[name] = typed_scalar(text)
     s = Settings.from_values(values)  # the command's parameters are valid together
     assert s["setpoint"] == load_param_file(path)["drive.speed_setpoint"]  # the rig's speed
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", [p for p in PRESETS if _controller_values(p)][:1],
+                         ids=lambda p: p.stem)
+def test_the_controller_node_reads_the_presets_section(path, tmp_path):
+    """rcl gives the node the preset's ``controller`` section (run under tools/isolated)."""
+    pytest.importorskip("rclpy")
+    exe = Path(sys.executable).parent / pip_name("controller")
+    command = [str(exe)] if exe.exists() else [sys.executable, "-m",
+                                               "drill_sim_ros.nodes.controller"]
+    log = tmp_path / "controller.log"
+    with log.open("w") as out:
+        proc = subprocess.Popen([*command, "--ros-args", "--params-file", str(path)],
+                                stdout=out, stderr=subprocess.STDOUT)
+    try:
+        expected = f"setpoint {load_param_file(path)['drive.speed_setpoint']:g} rad/s"
+        deadline = time.monotonic() + 120
+        while expected not in log.read_text() and proc.poll() is None \
+                and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert expected in log.read_text(), log.read_text()
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=60) == 0, log.read_text()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
