@@ -4,7 +4,9 @@
     ros2 param set /controller mode ztorque      # switch the law while it runs
 
 The rig runs the paper case (config/paper_table1.yaml) and publishes /clock; the controller
-runs on that sim time; the recorder writes the rig's topics and cmd_speed to ``bag``.
+runs on that sim time at the paper's 50 rad/s; the recorder writes the rig's topics and
+cmd_speed to ``bag``. launch_ros finds the executables as ``ros2 run`` does, by their short
+names in lib/drill_sim_ros (a pip install names them drill-sim-rig, ... instead).
 ``python -m drill_sim_ros.demo`` does the same without ``launch`` and switches by itself.
 """
 
