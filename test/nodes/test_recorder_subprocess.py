@@ -19,12 +19,13 @@ from std_msgs.msg import Float64
 from drill_sim_ros import catalogue
 from drill_sim_ros.bag import api
 from drill_sim_ros.bag.reader import BagReader
+from drill_sim_ros.nodes.start import pip_name
 
 from .ros_graph import RosGraph
 
 BIN = Path(sys.executable).parent
-RECORDER = BIN / "recorder"
-RIG = BIN / "rig"
+RECORDER = BIN / pip_name("recorder")
+RIG = BIN / pip_name("rig")
 TIMEOUT = 60.0
 
 pytestmark = pytest.mark.skipif(not RECORDER.exists(), reason="recorder not installed")
@@ -143,7 +144,7 @@ def test_reindex_refuses_a_bag_a_live_recorder_writes(tmp_path, probe):
                              capture_output=True, text=True, timeout=TIMEOUT)
         lines = run.stderr.strip().splitlines()
         assert run.returncode == 2 and len(lines) == 1, run.stderr
-        assert f"still being written by process {proc.pid} (recorder)" in lines[0]
+        assert f"still being written by process {proc.pid} ({RECORDER.name})" in lines[0]
         assert not (bag / "metadata.yaml").exists()
     finally:
         proc.send_signal(signal.SIGINT)
