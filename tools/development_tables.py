@@ -38,6 +38,9 @@ GENERATED: tuple[tuple[str, str, str, str], ...] = (
      "(sensors parameters, telemetry parameters, measurements parameters), `docs/nodes.md` "
      "(policy parameters)", "the parameter tables in the code",
      "`python tools/parameter_tables.py`", "`test/project/test_package.py` (`--check`)"),
+    ("`docs/nodes.md` (rig topics), `docs/sensors.md` (instrument topics)",
+     "`drill_sim_ros/catalogue.py`", "`python tools/topic_table.py`",
+     "`test/test_catalogue.py` (`--check`)"),
     ("`docs/wits.md` (wits units, wits parameters)", "`wits/record.py`'s `unit_table` and "
      "`WITS_PARAMETERS`", "the same functions (no script)", "`test/wits/test_docs.py`"),
     ("`docs/sensors.md` (telemetry table)", "offline closed loops on "

@@ -13,7 +13,9 @@ TOOL = ROOT / "tools" / "development_tables.py"
 _spec = importlib.util.spec_from_file_location("development_tables", TOOL)
 tables = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(tables)
-NOT_GENERATORS = {"build_interfaces.py"}  # builds interfaces/ into the venv, writes no file
+#: Tools that write no file: the interface build (into the venv) and the marked-block
+#: rewriting that the table generators share.
+NOT_GENERATORS = {"build_interfaces.py", "marked_tables.py"}
 
 
 def test_the_page_is_current():
