@@ -31,7 +31,7 @@ from pathlib import Path
 
 import psutil
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test" / "nodes"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test" / "nodes" / "foxglove"))
 from fox_client import FoxgloveClient  # the tests' independent protocol client
 from processes import start, stop
 

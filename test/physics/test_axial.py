@@ -191,7 +191,7 @@ def test_free_bit_turns_from_the_first_step():
 
 # sha256 of rows[:, :10] (C order, float64) of the cases below from the torsional-only
 # model (the package without any axial code path): with axial off the rig gives the same
-# bits. Bit-for-bit like the golden bag (test/nodes/test_replay_golden.py, which replays the
+# bits. Bit-for-bit like the golden bag (test/nodes/replay/test_replay_golden.py, which replays the
 # paper's case through the rig node); regenerate both after an intended physics change.
 BEFORE_AXIAL = {
     "paper": ({}, "111456291cbf4d3931a747edcca189ed905210ea1bafce1112bbd636c8139f25"),
