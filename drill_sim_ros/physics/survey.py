@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from numba import njit
@@ -162,33 +162,45 @@ class WellPath:
     def table(self, first: float, last: float, grid: float = GRID) -> np.ndarray:
         """Rows (t, Q, TVD) on the grid first, first + grid, ... past ``last``; Q and TVD
         from md 0 by Simpson's rule on each grid interval (exact to rounding for the arcs'
-        smooth integrands at 1 m)."""
-        rows = math.ceil((last - first) / grid) + 2
-        s = first + grid * np.arange(rows)
-        out = np.empty((rows, N_COL))
+        smooth integrands at 1 m). The rows depend on the stations and the grid only, so a
+        process computes them once for every configuration built on the same survey."""
+        s = self.survey
+        stations = np.concatenate([s.md, s.inclination, s.azimuth]).tobytes()
+        return _path_table(stations, first, last, grid).copy()
 
-        def integrand(md: float) -> np.ndarray:
-            t = self.direction(md)
-            return np.concatenate([t[2] * t, [t[2]]])
 
-        # integrals from 0 to each grid point: from 0 to the grid point below 0, then on
-        zero = math.floor(-first / grid)  # row index at or just below md 0
-        values = np.empty((rows, 4))
+@lru_cache(maxsize=16)
+def _path_table(stations: bytes, first: float, last: float, grid: float) -> np.ndarray:
+    """``WellPath.table`` of the survey whose md, inclination and azimuth are ``stations``
+    (float64, one after the other)."""
+    md, inclination, azimuth = np.frombuffer(stations).reshape(3, -1).copy()
+    path = WellPath(Survey(md, inclination, azimuth))
+    rows = math.ceil((last - first) / grid) + 2
+    s = first + grid * np.arange(rows)
+    out = np.empty((rows, N_COL))
 
-        def simpson(a: float, b: float) -> np.ndarray:
-            return (b - a) / 6.0 * (integrand(a) + 4.0 * integrand(0.5 * (a + b))
-                                    + integrand(b))
+    def integrand(md: float) -> np.ndarray:
+        t = path.direction(md)
+        return np.concatenate([t[2] * t, [t[2]]])
 
-        acc = -simpson(s[zero], 0.0) if s[zero] < 0.0 else np.zeros(4)
-        values[zero] = acc
-        for k in range(zero + 1, rows):
-            values[k] = values[k - 1] + simpson(s[k - 1], s[k])
-        for k in range(zero - 1, -1, -1):
-            values[k] = values[k + 1] - simpson(s[k], s[k + 1])
-        for k in range(rows):
-            out[k, :3] = self.direction(float(s[k]))
-        out[:, 3:] = values
-        return out
+    # integrals from 0 to each grid point: from 0 to the grid point below 0, then on
+    zero = math.floor(-first / grid)  # row index at or just below md 0
+    values = np.empty((rows, 4))
+
+    def simpson(a: float, b: float) -> np.ndarray:
+        return (b - a) / 6.0 * (integrand(a) + 4.0 * integrand(0.5 * (a + b))
+                                + integrand(b))
+
+    acc = -simpson(s[zero], 0.0) if s[zero] < 0.0 else np.zeros(4)
+    values[zero] = acc
+    for k in range(zero + 1, rows):
+        values[k] = values[k - 1] + simpson(s[k - 1], s[k])
+    for k in range(zero - 1, -1, -1):
+        values[k] = values[k + 1] - simpson(s[k], s[k + 1])
+    for k in range(rows):
+        out[k, :3] = path.direction(float(s[k]))
+    out[:, 3:] = values
+    return out
 
 
 @dataclass(frozen=True, eq=False)
