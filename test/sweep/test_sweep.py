@@ -4,6 +4,7 @@ failing cases, and pools of any size giving the same bits as a case run alone.""
 import csv
 import json
 import math
+import shutil
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -111,9 +112,11 @@ def test_resume_after_interruption(small, tmp_path):
     assert meta["cases_run"] == 7 and meta["cases_done"] == 12
 
 
-def test_finished_sweep_runs_nothing(small, capsys, monkeypatch):
+def test_finished_sweep_runs_nothing(small, tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(run, "NOTICE_AFTER", 0.0)
-    path, out = small
+    path, done = small
+    out = tmp_path / "out"
+    shutil.copytree(done, out)  # a run of its own: the shared results stay the first run's
     before = _rows(out)
     assert main(["sweep", str(path), "--out", str(out)]) == 0
     captured = capsys.readouterr()
