@@ -69,9 +69,7 @@ def _single(steps: int, repeats: int) -> dict:
 
 
 def _kernel_call(env: StickSlipVectorEnv, nsteps: int, every: int, rows: np.ndarray) -> None:
-    r = env.rigs
-    advance_many(r.x, r.modes, *r._chain, r.fr, r._drive, r.ctl, r._model.dt, r.nsub,
-                 nsteps, every, r.step0, rows, r.work)
+    advance_many(env.rigs.batch, nsteps, every, rows)
 
 
 def _vector(width: int, steps: int, repeats: int) -> dict:
@@ -98,7 +96,6 @@ def _vector(width: int, steps: int, repeats: int) -> dict:
         start = time.perf_counter()
         for _ in range(steps):
             _kernel_call(kernel, rig.steps, rig.every, rig.rows)
-            rig.step0 += rig.steps
         walls["kernel_per_step"].append(time.perf_counter() - start)
         kernel.reset(seed=2)
         start = time.perf_counter()

@@ -71,7 +71,8 @@ def floor(steps: int = 1_000_000, repeats: int = 9) -> dict:
     model = RigModel(RigConfig.from_params())
     angles, speeds = steady_state(model.config, 50.0)
     x0 = np.array([*angles, *speeds, 0.0])
-    args = (*model._arrays, model._fr, model._drive, model._ctl.copy(), np.empty(5))
+    inputs = model.kernel_inputs()
+    args = (*inputs.chain, inputs.fr, inputs.drive, inputs.ctl, np.empty(5))
     _minimal(10, 1e-3, angles[0], angles[1])
     _register(x0.copy(), 10, 1e-3, *args)
     times: dict[str, list[float]] = {"minimal_rk4": [], "register_step": []}

@@ -142,7 +142,7 @@ def build_metadata(
     }
 
 
-class _Dumper(qos_mod._NoAliasDumper):
+class _Dumper(qos_mod.NoAliasDumper):
     pass
 
 

@@ -210,7 +210,7 @@ def normalize_profile(profile: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-class _NoAliasDumper(yaml.SafeDumper):
+class NoAliasDumper(yaml.SafeDumper):
     """A SafeDumper that never writes ``&id001`` anchors (rosbag2's yaml-cpp cannot share)."""
 
     def ignore_aliases(self, data: Any) -> bool:
@@ -221,9 +221,9 @@ class _NoAliasDumper(yaml.SafeDumper):
         return super().increase_indent(flow, False)
 
 
-def yaml_dump(data: Any, dumper: type[yaml.SafeDumper] = _NoAliasDumper) -> str:
+def yaml_dump(data: Any, dumper: type[yaml.SafeDumper] = NoAliasDumper) -> str:
     """YAML in block style, keys in insertion order, no aliases (``dumper``: a subclass of
-    ``_NoAliasDumper`` with more representers)."""
+    ``NoAliasDumper`` with more representers)."""
     return yaml.dump(
         data,
         Dumper=dumper,

@@ -1,8 +1,9 @@
 """K torsional rigs for the learning environments, stepped by one compiled call.
 
 ``TorsionalRigs`` holds K rigs of one rig parameter file (the torsional model, no axial
-dynamics), each with its own WOB, friction coefficients and speed setpoint, and advances
-them one control period at a time through ``physics.vector.advance_many``. It assembles
+dynamics), each with its own WOB, friction coefficients and speed setpoint, as one
+``physics.vector.RigBatch``, and advances them one control period at a time through
+``physics.vector.advance_many``. It assembles
 the observations (``control.policy.ObservationWindow``), turns actions into commands
 (``control.policy.ActionMap``) and computes the rewards and metrics. It imports no
 gymnasium: ``StickSlipEnv`` (K = 1) and ``StickSlipVectorEnv`` wrap it.
@@ -24,7 +25,7 @@ from ..control.policy import ActionMap, ObservationSpec, ObservationWindow
 from ..paramfile import load_param_file
 from ..physics import COLUMN, RigConfig, RigModel
 from ..physics.errors import ConfigError
-from ..physics.vector import C_SPEED, C_TORQUE, advance_many, chain_of, state_of
+from ..physics.vector import C_SPEED, C_TORQUE, RigBatch, advance_many
 from ..rig_parameters import RigSettings
 
 __all__ = ["PAPER_WOB", "Randomization", "TorsionalRigs", "rig_config"]
@@ -82,18 +83,8 @@ class TorsionalRigs:
                                             f"{1.0 / config.rate_hz:g} s")
         if self.steps % self.every:
             raise ConfigError("control_dt", f"must be a multiple of {1.0 / METRIC_RATE:g} s")
-        model = RigModel(config)
-        self._model = model
-        self._chain, self._drive = chain_of(model)
-        first = state_of(model)
-        n = len(first["x"])
-        self.x = np.zeros((rigs, n))
-        self.modes = np.zeros(rigs, dtype=np.int64)
-        self.fr = np.zeros((rigs, len(first["fr"])))
-        self.ctl = np.zeros((rigs, len(first["ctl"])))
-        self.nsub = np.ones(rigs, dtype=np.int64)
-        self.step0 = np.zeros(rigs, dtype=np.int64)
-        self.work = np.zeros((rigs, 8, n))
+        self._model = RigModel(config)  # each reset's rig, loaded into the batch
+        self.batch = RigBatch.like(self._model, rigs)
         self.rows = np.zeros((rigs, self.steps // self.every, len(COLUMN)))
         self.setpoint = np.zeros(rigs)
         self.wob = np.zeros(rigs)
@@ -139,13 +130,7 @@ class TorsionalRigs:
             changes["drive.speed_setpoint"] = setpoint
         model = self._model
         model.reset(config.with_updates(changes))
-        state = state_of(model)
-        self.x[k] = state["x"]
-        self.modes[k] = state["mode"]
-        self.fr[k] = state["fr"]
-        self.ctl[k] = state["ctl"]
-        self.nsub[k] = state["nsub"]
-        self.step0[k] = state["step0"]
+        self.batch.load(k, model)
         self.setpoint[k] = setpoint
         self.wob[k] = wob
         self.last_action[k] = 0.0
@@ -166,16 +151,14 @@ class TorsionalRigs:
         state stops being finite is held at its last finite state and flagged."""
         action = np.asarray(action, dtype=float).reshape(self.rigs, -1)[:, 0]
         command = self.actions.command(action, self.setpoint)
-        self.ctl[:, C_SPEED if self.actions.mode == "speed" else C_TORQUE] = command
-        before, modes = self.x.copy(), self.modes.copy()
-        advance_many(self.x, self.modes, *self._chain, self.fr, self._drive, self.ctl,
-                     self._model.dt, self.nsub, self.steps, self.every, self.step0,
-                     self.rows, self.work)
-        self.step0 += self.steps
-        finite = np.isfinite(self.x).all(axis=1) & np.isfinite(self.rows).all(axis=(1, 2))
+        batch = self.batch
+        batch.ctl[:, C_SPEED if self.actions.mode == "speed" else C_TORQUE] = command
+        before, modes = batch.x.copy(), batch.modes.copy()
+        advance_many(batch, self.steps, self.every, self.rows)
+        finite = np.isfinite(batch.x).all(axis=1) & np.isfinite(self.rows).all(axis=(1, 2))
         faulted = ~finite
         if faulted.any():  # back to the last finite state, its outputs held over the period
-            self.x[faulted], self.modes[faulted] = before[faulted], modes[faulted]
+            batch.x[faulted], batch.modes[faulted] = before[faulted], modes[faulted]
             self.rows[faulted] = self.outputs[faulted][:, None, :]
         self.outputs[:] = self.rows[:, -1]
         self.window.push(self._samples(), self.setpoint)
@@ -215,7 +198,7 @@ class TorsionalRigs:
     @property
     def time(self) -> np.ndarray:
         """Each rig's simulated time, s."""
-        return self.step0 * self._model.dt
+        return self.batch.time
 
 
 

@@ -66,6 +66,8 @@ _STRING, _FRICTION, _BIT_TORQUE, _MOTOR, _STUCK = (COLUMN[f] for f in OUTPUT_FIE
 F_STATIC, F_COULOMB, F_WS, F_SIGMA, F_FLAT = range(5)  # F_FLAT: friction.flat_ratio
 C_KP, C_KI, C_LIMIT, C_SPEED, C_TORQUE, C_JUMP = range(6)
 N_CTL = 6
+#: Rows of the step loop's ``work`` array (RK4 stages, trial step, event probe).
+WORK_ROWS = 8
 MAX_EVENTS_PER_SUBSTEP = 8
 MAX_H_LAMBDA = 0.5  # RK4 substep h times the fastest rate |lambda|: stable and accurate
 THETA_TOLERANCE = 1e-13
@@ -378,7 +380,8 @@ def advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, ns
     """Integrate ``nsteps`` steps of ``dt`` from step number ``step0``; return the new mode.
 
     Commands in ``ctl`` are held over the steps. A row of ``out`` is written after each step
-    whose number (counted from t = 0) is a multiple of ``every``. ``work`` has 8 rows. The
+    whose number (counted from t = 0) is a multiple of ``every``. ``work`` has WORK_ROWS
+    rows. The
     step loop is compiled for each top-drive model, and for two inertias or more, on its
     first use (cached on disk).
     """
@@ -414,8 +417,8 @@ def _step_loop(drive: int, two: int):
     def loop(x, mode, inertia, stiffness, damping, ground, fr, ctl, dt, nsub, nsteps, every,
              step0, out, work):
         stages = None if two else work
-        return _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt,
-                        nsub, nsteps, every, step0, out, work, stages)
+        return advance_inline(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl,
+                              dt, nsub, nsteps, every, step0, out, work, stages)
     return loop
 
 
@@ -507,10 +510,11 @@ def _substep_events(x, h, f1, mode, inertia, stiffness, damping, ground, fr, dri
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, nsub, nsteps,
-             every, step0, out, work, stages):
-    """``advance``'s step loop (inlined into ``_step_loop``'s compiled functions);
-    ``stages``: ``work``, or None for two inertias (``_substep``)."""
+def advance_inline(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, nsub,
+                   nsteps, every, step0, out, work, stages):
+    """``advance``'s step loop, inlined into the compiled loops that call it (this
+    module's step loops, ``vector.advance_many``'s loop over rigs); ``stages``: ``work``,
+    or None for two inertias (``_substep``)."""
     n = inertia.shape[0]
     h = dt / nsub
     trial, probe = work[5], work[6]
@@ -536,7 +540,7 @@ def _advance(x, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dt, n
 @njit(cache=True, _nrt=False, inline="always")
 def _advance_pair(xa, xb, modes, chain_a, chain_b, fra, frb, drive, ctla, ctlb, dt, nsub,
                   nsteps, every, step0, outa, outb, worka, workb):
-    """``_advance`` of two two-inertia cases, their RK4 steps interleaved
+    """``advance_inline`` of two two-inertia cases, their RK4 steps interleaved
     (``_rk4_two_pair``); inlined into ``_pair_loop``'s compiled functions."""
     ia, sa, da, ga = chain_a
     ib, sb, db, gb = chain_b

@@ -35,6 +35,7 @@ from .integrator import (
     N_CTL,
     N_OUT,
     OUTPUT_FIELDS,
+    WORK_ROWS,
     advance,
     advance_pair,
     bit_load,
@@ -42,8 +43,8 @@ from .integrator import (
 )
 
 __all__ = ["AXIAL_COLUMN", "AXIAL_FIELDS", "HYDRAULIC_COLUMN", "HYDRAULIC_FIELDS",
-           "OUTPUT_FIELDS", "Commands", "DrillingOutputs", "HydraulicOutputs", "Outputs",
-           "RigModel"]
+           "OUTPUT_FIELDS", "Commands", "DrillingOutputs", "HydraulicOutputs", "KernelInputs",
+           "Outputs", "RigModel"]
 AXIAL_FIELDS = cp.AXIAL_FIELDS
 #: Column of every field in a row with axial dynamics (COLUMN, then AXIAL_FIELDS).
 AXIAL_COLUMN = {**{name: i for i, name in enumerate(OUTPUT_FIELDS)},
@@ -136,6 +137,22 @@ class HydraulicOutputs(NamedTuple):
     rotor_torque: float  # N·m, the torque on the rotor (its motor torque while it turns)
 
 
+class KernelInputs(NamedTuple):
+    """A torsional model's inputs to the step loop (``integrator.advance``), copies of its
+    own: what one rig holds, and what rigs of one chain share (``vector.RigBatch``)."""
+
+    x: np.ndarray  # state: angles (rad), speeds (rad/s), PI integral (rad)
+    mode: int  # bit mode: 1 slipping forward, -1 backward, 0 stuck
+    fr: np.ndarray  # friction (integrator.F_*)
+    ctl: np.ndarray  # drive gains and commands (integrator.C_*)
+    nsub: int  # RK4 substeps per step
+    step: int  # step number (t = step · dt)
+    chain: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # inertia, stiffness,
+    # damping, ground damping (shared, not copied)
+    drive: int  # the drive model's code (drive.DRIVE_MODES)
+    dt: float  # s
+
+
 class RigModel:
     """Fixed-step simulation of the rig; ``dt = 1 / rate_hz``."""
 
@@ -166,7 +183,8 @@ class RigModel:
             self._x[:n] = angles
         if speeds is not None:
             self._x[n: 2 * n] = speeds
-        self._work = np.zeros((8 if cfg.axial is None else 9, len(self._x)))
+        self._work = np.zeros((WORK_ROWS if cfg.axial is None else WORK_ROWS + 1,
+                               len(self._x)))
         self.step_count = 0
         self.fault = ""  # why stepping stopped (a non-finite state), "" while healthy
         self._ax = np.zeros(cp.N_AX) if cfg.axial is None else \
@@ -411,8 +429,8 @@ class RigModel:
         advance_pair(self._x, other._x, modes, self._arrays, other._arrays, self._fr,
                      other._fr, self._drive, self._ctl, other._ctl, self.dt, self.nsub,
                      n_steps, every, self.step_count, *outs, self._work, other._work)
-        faults = [model._after_advance(before, n_steps, out, int(mode)) for model, before,
-                  out, mode in zip((self, other), befores, outs, modes, strict=True)]
+        faults = (self._after_advance(befores[0], n_steps, outs[0], int(modes[0])),
+                  other._after_advance(befores[1], n_steps, outs[1], int(modes[1])))
         for fault in faults:
             if fault is not None:
                 raise StateError(fault)
@@ -478,6 +496,15 @@ class RigModel:
             self._mode = int(mode[cp.TORSION])
         self.step_count += n_steps
         return None
+
+    def kernel_inputs(self) -> KernelInputs:
+        """The torsional step loop's inputs of this model (ValueError with axial dynamics,
+        whose loop is ``coupled.advance_coupled``)."""
+        if self.config.axial is not None:
+            raise ValueError("kernel_inputs: the torsional model only (axial.enabled: false)")
+        return KernelInputs(x=self._x.copy(), mode=int(self._mode), fr=self._fr.copy(),
+                            ctl=self._ctl.copy(), nsub=int(self.nsub), step=self.step_count,
+                            chain=self._arrays, drive=self._drive, dt=self.dt)
 
     def outputs(self) -> Outputs | DrillingOutputs:
         """Outputs at the current state without stepping."""
