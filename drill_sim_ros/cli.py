@@ -130,7 +130,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         bag = OutputBag(out, compression=args.compression, axial=config.axial is not None,
                         hydraulics=config.hydraulics is not None,
                         motor=config.motor is not None,
-                        view=instrument_topics(config))
+                        instruments=instrument_topics(config))
     except BagError as exc:
         raise UserError(f"--out: {exc}") from None
     compile_kernels(config, notice=_notice)

@@ -25,7 +25,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["EXECUTOR", "INF", "KINDS", "ConfigError", "ParamSpec", "markdown_table", "validate"]
+__all__ = ["EXECUTOR", "INF", "KINDS", "ConfigError", "ParamSpec", "markdown_table", "one_line",
+           "validate"]
 
 INF = math.inf
 #: The value types a parameter can have (the ROS parameter types the nodes declare).
@@ -38,6 +39,11 @@ class ConfigError(ValueError):
     def __init__(self, name: str, message: str) -> None:
         super().__init__(f"{name}: {message}")
         self.name = name
+
+
+def one_line(exc: BaseException) -> str:
+    """An exception's message on one line (its type name if it has none)."""
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,6 @@
-"""Offline batch simulation: run a RigModel for a duration, stream its outputs into a rosbag2
-bag, and keep just enough in memory for the summary metrics and the figure.
+"""Offline batch simulation: run a rig (:class:`drill_sim_ros.runtime.Rig`) for a duration,
+stream its outputs into a rosbag2 bag, and keep just enough in memory for the summary
+metrics and the figure.
 
 Memory does not grow with the run's length: rows go to the bag chunk by chunk, the metrics
 window is a bounded tail, and the figure's data is decimated by doubling strides.
@@ -18,11 +19,11 @@ import numpy as np
 from . import topics
 from .bag import cdr, msgdefs
 from .bag.qos import publisher_profile
-from .physics import AXIAL_COLUMN, COLUMN, HYDRAULIC_COLUMN, RigConfig, RigModel
+from .physics import AXIAL_COLUMN, COLUMN, HYDRAULIC_COLUMN, RigConfig
 from .physics.batch import drilling_metrics, window_samples
 from .physics.errors import ConfigError
-from .physics.instruments import Instruments
 from .physics.metrics import summarize
+from .runtime import Rig
 
 if TYPE_CHECKING:
     from tqdm import tqdm
@@ -35,11 +36,11 @@ class OutputBag:
 
     def __init__(self, path: str | Path, compression: str = "zstd", axial: bool = False,
                  hydraulics: bool = False, motor: bool = False,
-                 view: tuple[str, ...] = ()) -> None:
+                 instruments: tuple[str, ...] = ()) -> None:
         """``axial``: the rows carry AXIAL_FIELDS too; record the drilling topics;
         ``hydraulics`` (and ``motor``): they carry HYDRAULIC_FIELDS, record the pumps' (and
-        the motor's) topics and the motor's joint; ``view``: the instruments' Float64 topics
-        (relative names, ``instruments.instrument_topics``)."""
+        the motor's) topics and the motor's joint; ``instruments``: the instruments' Float64
+        topics (relative names, ``instruments.instrument_topics``)."""
         from .bag.writer import BagWriter
 
         # Definitions and hashes first (drill_sim_ros carries both, see bag.msgdefs): an
@@ -55,7 +56,7 @@ class OutputBag:
         for name, _ in self._scalars:
             self.writer.add_topic(name, topics.FLOAT64, qos, **float64)
         self.writer.add_topic("/joint_states", topics.JOINT_STATE, qos, **joint_state)
-        for name in view:
+        for name in instruments:
             self.writer.add_topic("/" + name, topics.FLOAT64, qos, **float64)
         self._names, position, velocity, effort = topics.joints(axial, motor)
         self._pos = [col[f] for f in position]
@@ -170,25 +171,21 @@ def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,
     if not (math.isfinite(duration) and duration > 0.0):
         raise ConfigError("--duration", f"must be a positive number of seconds, got {duration}")
     every = record_stride(config, record_rate)
-    model = RigModel(config)
+    rig = Rig(config)
     total = round(duration * config.rate_hz)
     tail = _Tail(size=window_samples(duration, window, record_rate))
     decimated = _Decimated(cap=plot_points)
-    first = np.array([model.outputs()])
-    view = Instruments(config) if config.sensors is not None else None
-    if view is not None:
-        view.start(first[0])
+    first = np.array([rig.outputs()])
     chunk = every * max(1, round(config.rate_hz / every))  # ~1 s of sim time
     start = time.perf_counter()
-    for rows in _chunks(model, total, chunk, every, first, view):
+    for rows in _chunks(rig, total, chunk, every, first):
         if bag is not None:
             bag.write_rows(rows)
-            if view is not None:
-                bag.write_readings(view.take())
+            bag.write_readings(rig.readings())
         tail.add(rows)
         decimated.add(rows)
         if progress is not None:
-            progress.update(model.time - progress.n)
+            progress.update(rig.time - progress.n)
     wall = time.perf_counter() - start
     if progress is not None:
         progress.close()
@@ -199,13 +196,13 @@ def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,
     if config.axial is not None:
         metrics.update(drilling_metrics(tail_rows))
     summary = {
-        "duration_s": model.time,
-        "steps": model.step_count,
+        "duration_s": rig.time,
+        "steps": rig.step_count,
         "rate_hz": config.rate_hz,
         "record_rate_hz": record_rate,
-        "substeps_per_step": model.nsub,
+        "substeps_per_step": rig.model.nsub,
         "wall_time_s": wall,
-        "real_time_factor": model.time / wall if wall > 0 else math.inf,
+        "real_time_factor": rig.time / wall if wall > 0 else math.inf,
         "messages": bag.messages if bag is not None else 0,
         "metrics": metrics,
         "model": {**config.chain.as_dict(),
@@ -217,13 +214,12 @@ def simulate(config: RigConfig, duration: float, record_rate: float = 100.0,
     return SimulationResult(summary=summary, plot_rows=decimated.rows(), tail_rows=tail_rows)
 
 
-def _chunks(model: RigModel, total: int, chunk: int, every: int, first: np.ndarray,
-            view: Instruments | None = None):
+def _chunks(rig: Rig, total: int, chunk: int, every: int, first: np.ndarray):
     yield first
     done = 0
     while done < total:
         n = min(chunk, total - done)
-        rows = model.run(n, every=every) if view is None else view.run(model, n, every)
+        rows = rig.run(n, every)
         done += n
         if len(rows):
             yield rows

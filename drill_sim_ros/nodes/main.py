@@ -23,15 +23,10 @@ from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedE
 from rclpy.node import Node
 from rclpy.task import Future
 
-from ..paramspec import EXECUTOR
+from ..paramspec import EXECUTOR, one_line
 from .watchdog import StopWatchdog
 
 EXIT_USAGE = 2
-
-
-def one_line(exc: BaseException) -> str:
-    """An exception's message on one line (its type name if it has none)."""
-    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 class _Signals:

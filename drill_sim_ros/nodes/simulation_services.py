@@ -16,10 +16,10 @@ ones, under its node name (docs/nodes.md):
   TIME sets sim time back to 0 keeping the state; STATE puts the state back to rest with the
   commands the parameters give, keeping the time; SPAWNED is unsupported.
 
-Pause, state and time are the rig's own (``paused``, its model's step count), so the rig's
-``~/pause`` and ``~/reset`` and these services always agree. Everything runs between two
-steps under the rig's lock; the action steps in a thread of its own in chunks, so that every
-other call is answered meanwhile.
+Pause, state and time are the rig's own (:class:`drill_sim_ros.runtime.Rig`'s pause and step
+count), so the rig's ``~/pause`` and ``~/reset`` and these services always agree. Every call
+goes through the runtime, which runs it between two steps; the action steps in a thread of
+its own in chunks, so that every other call is answered meanwhile.
 
 The types come from ROS 2's ``simulation_interfaces`` package (a ROS install) or from the
 project's copy built into a pip venv by ``make venv`` (``interfaces/``); without either,
@@ -34,10 +34,9 @@ import threading
 import time
 from typing import Any
 
-from std_srvs.srv import SetBool, Trigger
-
 from .. import __version__
-from .main import one_line
+from ..paramspec import one_line
+from ..runtime import Rig, StaleError
 
 __all__ = ["SimulationServices", "attach"]
 
@@ -56,18 +55,18 @@ FEEDBACK_PERIOD_S = 0.05
 QUIT_DELAY_S = 0.2
 
 
-def attach(rig: Any) -> SimulationServices | None:
-    """Serve the standard interface on ``rig`` (a ``rig.RigNode``, which calls this from its
-    set-up); None, after one warning, without the types."""
+def attach(node: Any, rig: Rig) -> SimulationServices | None:
+    """Serve the standard interface for ``rig`` on ``node`` (the ``rig.RigNode``, which
+    calls this from its set-up); None, after one warning, without the types."""
     try:
         import simulation_interfaces  # noqa: F401
     except ImportError as exc:
-        rig.get_logger().warning(
+        node.get_logger().warning(
             f"simulation_interfaces is not installed ({one_line(exc)}): the standard "
             f"simulator services (~/get_simulator_features ...) are off; on the pip route "
             f"`make venv` builds them where a C/C++ compiler and CMake are found")
         return None
-    return SimulationServices(rig)
+    return SimulationServices(node, rig)
 
 
 def _note(message: str) -> str:
@@ -76,14 +75,10 @@ def _note(message: str) -> str:
     return "" if message == "reset to t = 0" else message
 
 
-class _StaleError(Exception):
-    """The rig has left the paused run a stepping job steps (resume, reset or fault)."""
-
-
 class SimulationServices:
     """The standard services and action on one rig node (built by :func:`attach`)."""
 
-    def __init__(self, rig: Any) -> None:
+    def __init__(self, node: Any, rig: Rig) -> None:
         from rclpy.action import ActionServer, CancelResponse, GoalResponse
         from simulation_interfaces.action import SimulateSteps
         from simulation_interfaces.msg import Result, SimulationState, SimulatorFeatures
@@ -95,22 +90,24 @@ class SimulationServices:
             StepSimulation,
         )
 
-        self.rig = rig
+        self.node, self.rig = node, rig
         self._Result, self._State, self._Features = Result, SimulationState, SimulatorFeatures
         self._Set, self._Reset, self._Action = SetSimulationState, ResetSimulation, SimulateSteps
         self._busy = False  # a SimulateSteps goal is stepping
         self._pace_start, self._paced = time.monotonic(), 0  # periods published since
         self._quit_timer: threading.Timer | None = None
         self._services = [
-            rig.create_service(GetSimulatorFeatures, "~/get_simulator_features",
-                               self._on_features),
-            rig.create_service(GetSimulationState, "~/get_simulation_state", self._on_get_state),
-            rig.create_service(SetSimulationState, "~/set_simulation_state", self._on_set_state),
-            rig.create_service(StepSimulation, "~/step_simulation", self._on_step),
-            rig.create_service(ResetSimulation, "~/reset_simulation", self._on_reset),
+            node.create_service(GetSimulatorFeatures, "~/get_simulator_features",
+                                self._on_features),
+            node.create_service(GetSimulationState, "~/get_simulation_state",
+                                self._on_get_state),
+            node.create_service(SetSimulationState, "~/set_simulation_state",
+                                self._on_set_state),
+            node.create_service(StepSimulation, "~/step_simulation", self._on_step),
+            node.create_service(ResetSimulation, "~/reset_simulation", self._on_reset),
         ]
         self._action = ActionServer(
-            rig, SimulateSteps, "~/simulate_steps", execute_callback=self._execute,
+            node, SimulateSteps, "~/simulate_steps", execute_callback=self._execute,
             goal_callback=lambda goal: GoalResponse.ACCEPT,
             cancel_callback=lambda goal: CancelResponse.ACCEPT)
         self._thread_done = threading.Event()
@@ -127,11 +124,11 @@ class SimulationServices:
     # ------------------------------------------------------------------ state
     def state(self) -> int:
         """The standard's state of the rig: PLAYING, PAUSED, or STOPPED (paused at t = 0)."""
-        s, rig = self._State, self.rig
-        with rig._lock:
-            if not rig.paused:
-                return s.STATE_PLAYING
-            return s.STATE_STOPPED if rig.model.step_count == 0 else s.STATE_PAUSED
+        s = self._State
+        paused, steps = self.rig.paused_at()
+        if not paused:
+            return s.STATE_PLAYING
+        return s.STATE_STOPPED if steps == 0 else s.STATE_PAUSED
 
     def _result(self, result: Any, code: int, message: str = "") -> Any:
         result.result = code
@@ -145,12 +142,10 @@ class SimulationServices:
             f.SIMULATION_STATE_GETTING, f.SIMULATION_STATE_SETTING, f.SIMULATION_STATE_PAUSE,
             f.STEP_SIMULATION_SINGLE, f.STEP_SIMULATION_MULTIPLE, f.STEP_SIMULATION_ACTION]
         response.features.spawn_formats = []
-        with rig._lock:
-            axial = rig.config.axial is not None
-            banner = rig._banner().removeprefix("rig: ")
+        axial = rig.config.axial is not None
         response.features.custom_info = (
-            f"drill_sim_ros {__version__} rig {rig.get_fully_qualified_name()}: "
-            f"{'axial and torsional' if axial else 'torsional'} model; {banner} (one step = "
+            f"drill_sim_ros {__version__} rig {self.node.get_fully_qualified_name()}: "
+            f"{'axial and torsional' if axial else 'torsional'} model; {rig.banner()} (one step = "
             f"1/rate_hz); docs/nodes.md")
         return response
 
@@ -184,20 +179,16 @@ class SimulationServices:
                 self._quit_timer.start()
                 self._result(response.result, r.OK, "quitting")
             elif target == s.STATE_STOPPED:
-                self._pause(True)
-                reset = self.rig._on_reset(Trigger.Request(), Trigger.Response())
+                self.rig.pause(True)
+                reset = self.rig.reset()
                 self._result(response.result, r.OK if reset.success else
                              srv.STATE_TRANSITION_ERROR, _note(reset.message))
             else:  # PLAYING or PAUSED, from one of the others
-                self._pause(target == s.STATE_PAUSED)
+                self.rig.pause(target == s.STATE_PAUSED)
                 self._result(response.result, r.OK)
         except Exception as exc:  # never let a call kill the node
             self._result(response.result, srv.STATE_TRANSITION_ERROR, one_line(exc))
         return response
-
-    def _pause(self, paused: bool) -> str:
-        """Pause or resume through the rig's own ``~/pause``; its answer's message."""
-        return self.rig._on_pause(SetBool.Request(data=paused), SetBool.Response()).message
 
     # ------------------------------------------------------------------ reset
     def _on_reset(self, request: Any, response: Any) -> Any:
@@ -209,24 +200,11 @@ class SimulationServices:
                 self._result(response.result, r.FEATURE_UNSUPPORTED,
                              f"scope {scope}: the rig resets TIME, STATE or both (DEFAULT, "
                              f"ALL); it spawns no entities")
-            elif full:
-                reset = rig._on_reset(Trigger.Request(), Trigger.Response())
+            else:
+                reset = (rig.reset() if full else rig.reset_state()
+                         if scope == rq.SCOPE_STATE else rig.reset_time())
                 self._result(response.result, r.OK if reset.success else r.OPERATION_FAILED,
                              _note(reset.message))
-            else:
-                with rig._cond:
-                    if rig._preparing:
-                        self._result(response.result, r.OPERATION_FAILED,
-                                     f"a reset applying {rig._preparing} is being prepared")
-                        return response
-                    steps = rig.model.step_count
-                    if scope == rq.SCOPE_STATE:  # rest state, same time
-                        rig.model.reset(rig.config)
-                        rig.model.step_count = steps
-                    else:  # time back to 0, same state
-                        rig.model.step_count = 0
-                    rig._restart_outputs()
-                self._result(response.result, r.OK)
         except Exception as exc:
             self._result(response.result, r.OPERATION_FAILED, one_line(exc))
         return response
@@ -241,8 +219,8 @@ class SimulationServices:
             return r.INCORRECT_STATE, "a SimulateSteps goal is stepping the rig"
         if rig.fault:
             return r.OPERATION_FAILED, f"stepping stopped: {rig.fault} (reset to resume)"
-        if rig._preparing:
-            return r.OPERATION_FAILED, f"a reset applying {rig._preparing} is being prepared"
+        if rig.preparing:
+            return r.OPERATION_FAILED, f"a reset applying {rig.preparing} is being prepared"
         return None
 
     def _start_pacing(self) -> None:
@@ -252,33 +230,15 @@ class SimulationServices:
     def _chunk(self, remaining: int, expect: int, until: float) -> int:
         """Step up to ``remaining`` steps for about CHUNK_S (and not past ``until``) from step
         ``expect``, publishing every period crossed, no faster than MAX_PERIODS_PER_S since
-        ``_start_pacing``; the steps done. _StaleError if the rig left that paused run."""
-        rig = self.rig
-        done = 0
+        ``_start_pacing``; the steps done. StaleError if the rig left that paused run."""
         ahead = self._paced / MAX_PERIODS_PER_S - (time.monotonic() - self._pace_start)
         if ahead > 0.0:  # outside the lock: commands and calls go on meanwhile
             time.sleep(min(ahead, max(0.0, until - time.monotonic())))
-        with rig._cond:
-            if not rig.paused or rig.model.step_count != expect or rig.fault or rig._preparing:
-                raise _StaleError("the rig was resumed, reset or stopped meanwhile")
-            end = min(time.monotonic() + CHUNK_S, until)
-            k = rig._k
-            while done < remaining:
-                step = rig.model.step_count
-                n = min(remaining - done, (step // k + 10) * k - step)
-                try:
-                    rows = rig._run(n)  # the rows every k steps (and the rig's view)
-                except Exception as exc:
-                    rig._set_fault(exc)
-                    raise _StaleError(rig.fault) from exc
-                rig._take_rows(rows)
-                for row in rows:
-                    rig._publish_row(row)
-                self._paced += len(rows)
-                done += n
-                now = time.monotonic()
-                if now >= end or self._paced / MAX_PERIODS_PER_S > now - self._pace_start:
-                    break
+        paced, start = self._paced, self._pace_start
+        done, published = self.rig.step_paused(
+            remaining, expect, until=until, budget_s=CHUNK_S,
+            more=lambda rows: (paced + rows) / MAX_PERIODS_PER_S <= time.monotonic() - start)
+        self._paced += published
         return done
 
     def _on_step(self, request: Any, response: Any) -> Any:
@@ -290,7 +250,7 @@ class SimulationServices:
                 return response
             total = request.steps
             done = 0
-            expect = self.rig.model.step_count
+            expect = self.rig.step_count
             until = time.monotonic() + STEP_BUDGET_S
             self._start_pacing()
             while done < total and time.monotonic() < until:
@@ -303,7 +263,7 @@ class SimulationServices:
                               f"runs")
             else:
                 self._result(response.result, r.OK)
-        except _StaleError as exc:
+        except StaleError as exc:
             self._result(response.result, r.OPERATION_FAILED, str(exc))
         except Exception as exc:
             self._result(response.result, r.OPERATION_FAILED, one_line(exc))
@@ -343,7 +303,7 @@ class SimulationServices:
         done = 0
         outcome, message = "succeeded", ""
         try:
-            expect = self.rig.model.step_count
+            expect = self.rig.step_count
             next_feedback = time.monotonic() + FEEDBACK_PERIOD_S
             self._start_pacing()
             while done < total:
@@ -360,7 +320,7 @@ class SimulationServices:
                         completed_steps=done, remaining_steps=total - done))
                     next_feedback = now + FEEDBACK_PERIOD_S
                 time.sleep(0)  # let the executor thread take the GIL between chunks
-        except _StaleError as exc:
+        except StaleError as exc:
             outcome, message = "aborted", f"after {done} of {total} steps: {exc}"
         except Exception as exc:
             outcome, message = "aborted", f"after {done} of {total} steps: {one_line(exc)}"

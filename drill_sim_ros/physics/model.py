@@ -394,6 +394,13 @@ class RigModel:
         """Simulated time, s (step_count · dt, no accumulated rounding)."""
         return self.step_count * self.dt
 
+    def set_step_count(self, step: int) -> None:
+        """Set the step number, hence the time (``step`` · dt), keeping the state: a clock
+        set back (0) or kept across a reset of the state."""
+        if step < 0:
+            raise ValueError(f"step count must be >= 0, got {step}")
+        self.step_count = int(step)
+
     def step(self, commands: Commands | None = None) -> Outputs | DrillingOutputs:
         """Advance one step of ``dt`` and return the outputs at its end."""
         if commands is not None:

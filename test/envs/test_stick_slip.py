@@ -88,7 +88,7 @@ def test_the_physics_is_the_rig_model_run_directly():
         out = model.run(100, every=100, commands=Commands(speed_setpoint=50.0 + float(a[0])))
         assert obs[9] == np.float32(out[-1, COLUMN["string_torque"]])
         assert obs[19] == np.float32(out[-1, COLUMN["top_drive_speed"]])
-    assert np.array_equal(env.rigs.x[0], model.state)
+    assert np.array_equal(env.rigs.batch.x[0], model.state)
 
 
 def test_constant_speed_sticks_and_slips_and_the_info_says_so():

@@ -64,4 +64,4 @@ def test_a_policy_that_cannot_be_loaded_is_a_one_line_error(node_factory):
 def test_an_unusable_action_publishes_nothing(node_factory):
     loop = node_factory(PolicyLoop, policy="test.nodes.hand_policy:broken")
     loop.spin_for(1.5)
-    assert loop.policy.published == 0 and loop.rig.model.step_count == 0
+    assert loop.policy.published == 0 and loop.rig.runtime.model.step_count == 0

@@ -84,18 +84,18 @@ def client(node_factory):
 def test_switching_to_the_longest_chain_answers_every_call_within_a_second(client):
     h = client(Parameter("real_time_factor", value=1.0))
     h.set(Parameter("string.model", value="geometry"), Parameter("string.elements", value=2000))
-    h.exercise(lambda: h.rig.model.config.chain.elements == 2000)
+    h.exercise(lambda: h.rig.runtime.model.config.chain.elements == 2000)
     h.set(Parameter("string.elements", value=1))
-    h.exercise(lambda: h.rig.model.config.chain.elements == 1)
+    h.exercise(lambda: h.rig.runtime.model.config.chain.elements == 1)
     assert not h.slow_calls(), h.took
 
 
 def test_the_highest_step_rate_answers_every_call_within_a_second(client):
     h = client(Parameter("real_time_factor", value=1.0))
     h.set(Parameter("rate_hz", value=100000.0))
-    h.exercise(lambda: h.rig.model.config.rate_hz == 100000.0)
+    h.exercise(lambda: h.rig.runtime.model.config.rate_hz == 100000.0)
     h.set(Parameter("rate_hz", value=1000.0))
-    h.exercise(lambda: h.rig.model.config.rate_hz == 1000.0)
+    h.exercise(lambda: h.rig.runtime.model.config.rate_hz == 1000.0)
     assert not h.slow_calls(), h.took
 
 
@@ -103,7 +103,7 @@ def test_a_slow_preparation_answers_applying_and_switches_between_steps(client, 
     """A model that takes seconds to prepare (as the first use of a drive model compiles its
     step loop): the reset answers at once, the current model keeps stepping, the diagnostics
     say what is prepared, and the rig switches to the new model when it is ready."""
-    import drill_sim_ros.nodes.rig as rig_module
+    import drill_sim_ros.runtime.rig as rig_module
 
     h = client(Parameter("real_time_factor", value=1.0))
     started = []
@@ -120,15 +120,16 @@ def test_a_slow_preparation_answers_applying_and_switches_between_steps(client, 
     answer = h.call("reset", h.reset, Trigger.Request())
     assert answer.success and answer.message.startswith("applying drive.mode"), answer.message
     assert started and h.rig.diagnostics_values()["preparing"] == "drive.mode"
-    before = h.rig.model.time
+    before = h.rig.runtime.model.time
     assert h.call("reset again", h.reset, Trigger.Request()).message.startswith("applying")
     assert h.call("pause", h.pause, SetBool.Request(data=True)).success
     assert h.call("resume", h.pause, SetBool.Request(data=False)).success
     seen = len(h.joints)  # the current model steps on, in real time, while it prepares
-    assert h.spin_until(lambda: h.rig.model.time > before + 0.1 and len(h.joints) > seen + 5)
-    assert h.rig.model.config.drive.mode == "ideal_speed"
+    assert h.spin_until(lambda: h.rig.runtime.model.time > before + 0.1
+                        and len(h.joints) > seen + 5)
+    assert h.rig.runtime.model.config.drive.mode == "ideal_speed"
     # (then the real compile, if this process has not used the PI loop yet)
-    assert h.spin_until(lambda: h.rig.model.config.drive.mode == "pi_speed", timeout=180.0)
+    assert h.spin_until(lambda: h.rig.runtime.model.config.drive.mode == "pi_speed", timeout=180.0)
     assert time.monotonic() - started[0] >= PREPARING_S
-    assert h.rig.model.time < 1.0 and h.rig.diagnostics_values()["preparing"] == ""
+    assert h.rig.runtime.model.time < 1.0 and h.rig.diagnostics_values()["preparing"] == ""
     assert not h.slow_calls(), h.took

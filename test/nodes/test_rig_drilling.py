@@ -62,9 +62,9 @@ def test_cmd_wob_is_rejected_naming_cmd_block_speed(drilling):
     assert h.spin_until(h.connected)
     h.cmd["cmd_wob"].publish(Float64(data=5e4))
     h.cmd["cmd_block_speed"].publish(Float64(data=5.0))  # beyond hoist.max_block_speed
-    assert h.spin_until(lambda: h.rig.rejects.total >= 2)
-    assert h.rig.rejects.counts == {"cmd_wob": 1, "cmd_block_speed": 1}
-    assert h.rig.model.block_speed_command == 0.0
+    assert h.spin_until(lambda: h.rig.runtime.rejects.total >= 2)
+    assert h.rig.runtime.rejects.counts == {"cmd_wob": 1, "cmd_block_speed": 1}
+    assert h.rig.runtime.model.block_speed_command == 0.0
     assert "cmd_block_speed" in h.rig.diagnostics_values()["last_rejection"] or \
         "hoist.max_block_speed" in h.rig.diagnostics_values()["last_rejection"]
 

@@ -53,7 +53,7 @@ def test_hydraulic_topics_and_the_motor_joint_follow_the_model_in_lockstep(motor
     for topic, field in NEW_TOPICS.items():
         assert np.array_equal(h.values[topic][-50:], rows[:, c[field]]), topic
     assert h.values["flow_rate"][-1] == pytest.approx(0.0333 - 0.5 * 0.005, rel=1e-9)
-    assert h.rig.model.flow_rate_command == 0.025
+    assert h.rig.runtime.model.flow_rate_command == 0.025
     d = h.rig.diagnostics_values()
     assert d["pumps_on"] is True and d["motor_stalled"] is False
     assert d["flow_rate_command_m3_s"] == 0.025
@@ -65,9 +65,9 @@ def test_cmd_flow_rate_beyond_the_maximum_is_rejected(motor_rig):
     assert h.spin_until(h.connected)
     h.cmd["cmd_flow_rate"].publish(Float64(data=0.07))  # beyond pumps.max_flow_rate 0.06
     h.cmd["cmd_flow_rate"].publish(Float64(data=-0.01))
-    assert h.spin_until(lambda: h.rig.rejects.total >= 2)
-    assert h.rig.rejects.counts == {"cmd_flow_rate": 2}
-    assert h.rig.model.flow_rate_command == 0.0333
+    assert h.spin_until(lambda: h.rig.runtime.rejects.total >= 2)
+    assert h.rig.runtime.rejects.counts == {"cmd_flow_rate": 2}
+    assert h.rig.runtime.model.flow_rate_command == 0.0333
     d = h.rig.diagnostics_values()
     assert d["rejected_cmd_flow_rate"] == 2
     assert d["last_rejection"].startswith("cmd_flow_rate:")
@@ -78,7 +78,7 @@ def test_the_diagnostics_say_when_the_motor_stalls(motor_rig):
                      "motor.max_differential_pressure": 1.0e6, "publish_rate_hz": 10.0})
     assert h.spin_until(h.connected)
     h.steps("cmd_block_speed", 0.01, 200)  # 20 s drilling with too much WOB for the motor
-    assert h.rig.model.motor_stalled
+    assert h.rig.runtime.model.motor_stalled
     d = h.rig.diagnostics_values()
     assert d["motor_stalled"] is True and d["motor_speed_rad_s"] == 0.0
     status = {s.name: s for s in diagnostics.statuses(d, "/rig")}["/rig: drilling"]

@@ -165,7 +165,7 @@ def test_lockstep_one_period_per_command_bit_identical(harness):
     # Each Float64 topic carries the same values (after the re-offers of t = 0).
     bit_speed = [v for v in h.floats["bit_speed"]]
     assert bit_speed[-n:] == [r[F["bit_speed"]] for r in ref[1:]]
-    assert h.rig.gate.periods == n
+    assert h.rig.runtime.gate.periods == n
 
 
 def test_lockstep_takes_every_command_of_a_burst(harness):
@@ -175,9 +175,9 @@ def test_lockstep_takes_every_command_of_a_burst(harness):
     n = 100  # all sent before the rig's executor takes any
     for _ in range(n):
         h.send("cmd_speed", 50.0)
-    assert h.spin_until(lambda: h.rig.gate.periods >= n)
+    assert h.spin_until(lambda: h.rig.runtime.gate.periods >= n)
     h.spin_for(0.2)
-    assert h.rig.gate.periods == n and h.rig.model.step_count == 10 * n
+    assert h.rig.runtime.gate.periods == n and h.rig.runtime.model.step_count == 10 * n
 
 
 def test_bad_commands_are_rejected_counted_and_harmless(harness):
@@ -188,10 +188,10 @@ def test_bad_commands_are_rejected_counted_and_harmless(harness):
            ("cmd_wob", math.nan)]
     for i, (topic, value) in enumerate(bad):
         h.send(topic, value)
-        assert h.spin_until(lambda i=i: h.rig.gate.periods == i + 1)
-    assert h.rig.rejects.total == len(bad)
-    assert h.rig.rejects.counts == {"cmd_speed": 3, "cmd_torque": 2, "cmd_wob": 2}
-    assert h.rig.model.speed_setpoint == 50.0 and h.rig.model.wob == 100000.0
+        assert h.spin_until(lambda i=i: h.rig.runtime.gate.periods == i + 1)
+    assert h.rig.runtime.rejects.total == len(bad)
+    assert h.rig.runtime.rejects.counts == {"cmd_speed": 3, "cmd_torque": 2, "cmd_wob": 2}
+    assert h.rig.runtime.model.speed_setpoint == 50.0 and h.rig.runtime.model.wob == 100000.0
     # A rejected command still releases its period (the controller is waiting), holding the
     # previous commands: the run equals the plain one.
     ref = lockstep_reference(len(bad), 10)
@@ -205,7 +205,7 @@ def test_bad_commands_are_rejected_counted_and_harmless(harness):
     assert "cmd_wob" in d["last_rejection"]
     # Good commands still work afterwards.
     h.send("cmd_speed", 30.0)
-    assert h.spin_until(lambda: h.rig.model.speed_setpoint == 30.0)
+    assert h.spin_until(lambda: h.rig.runtime.model.speed_setpoint == 30.0)
 
 
 def test_commands_apply_in_real_time(harness):
@@ -214,11 +214,12 @@ def test_commands_apply_in_real_time(harness):
     assert h.spin_until(h.connected)
     h.send("cmd_speed", 20.0)
     h.send("cmd_wob", 50000.0)
-    assert h.spin_until(lambda: h.rig.model.speed_setpoint == 20.0 and h.rig.model.wob == 5e4)
-    assert h.rig.model.friction_torques == pytest.approx((0.8 * 0.1 * 5e4, 0.5 * 0.1 * 5e4))
+    model = h.rig.runtime.model
+    assert h.spin_until(lambda: model.speed_setpoint == 20.0 and model.wob == 5e4)
+    assert h.rig.runtime.model.friction_torques == pytest.approx((0.8 * 0.1 * 5e4, 0.5 * 0.1 * 5e4))
     h.send("cmd_speed", 1000.0)  # beyond drive.max_speed
-    assert h.spin_until(lambda: h.rig.rejects.total == 1)
-    assert h.rig.model.speed_setpoint == 20.0
+    assert h.spin_until(lambda: h.rig.runtime.rejects.total == 1)
+    assert h.rig.runtime.model.speed_setpoint == 20.0
 
 
 def test_parameter_changes_validated_and_applied_between_steps(harness):
@@ -241,42 +242,42 @@ def test_parameter_changes_validated_and_applied_between_steps(harness):
     assert not h.rig.set_parameters([Parameter("lockstep", value=True)])[0].successful
     assert h.rig.config.values["friction.coulomb_torque"] == 37000.0
     # Good ones apply at once, between steps, keeping the state.
-    assert h.spin_until(lambda: h.rig.model.step_count > 0)
+    assert h.spin_until(lambda: h.rig.runtime.model.step_count > 0)
     result = h.rig.set_parameters_atomically([Parameter("friction.static_torque", value=60000.0),
                                               Parameter("drive.speed_setpoint", value=40.0),
                                               Parameter("publish_rate_hz", value=50.0)])
     assert result.successful
-    assert h.rig.model.config.values["friction.static_torque"] == 60000.0
-    assert h.rig.model.friction_torques[0] == 60000.0
-    assert h.rig.model.speed_setpoint == 40.0
-    assert h.rig.effective_publish_rate == 50.0
-    assert h.spin_until(lambda: h.rig.model.step_count > 0)
+    assert h.rig.runtime.model.config.values["friction.static_torque"] == 60000.0
+    assert h.rig.runtime.model.friction_torques[0] == 60000.0
+    assert h.rig.runtime.model.speed_setpoint == 40.0
+    assert h.rig.runtime.publish_rate == 50.0
+    assert h.spin_until(lambda: h.rig.runtime.model.step_count > 0)
     # Structural ones wait for ~/reset.
     result = h.rig.set_parameters([Parameter("string.inertia", value=[2900.0, 200.0])])[0]
     assert result.successful
-    assert h.rig.model.config.chain.inertia[-1] == 388.0
+    assert h.rig.runtime.model.config.chain.inertia[-1] == 388.0
     h.joints.clear()
     response = h.call(h.reset, Trigger.Request())
     assert response.success and "string.inertia" in response.message
-    assert h.rig.model.config.chain.inertia[-1] == 200.0
+    assert h.rig.runtime.model.config.chain.inertia[-1] == 200.0
     assert h.spin_until(lambda: any(stamp(m) == 0.0 for m in h.joints))
     # The reset restores the initial commands of the (current) parameters.
-    assert h.rig.model.speed_setpoint == 40.0
+    assert h.rig.runtime.model.speed_setpoint == 40.0
 
 
 def test_pause_freezes_and_reset_rewinds(harness):
     h = harness()
-    assert h.spin_until(lambda: h.rig.model.time > 0.2)
+    assert h.spin_until(lambda: h.rig.runtime.model.time > 0.2)
     response = h.call(h.pause, SetBool.Request(data=True))
     assert response.success and "paused" in response.message
-    frozen = h.rig.model.step_count
+    frozen = h.rig.runtime.model.step_count
     h.spin_for(0.5)
-    assert h.rig.model.step_count == frozen
+    assert h.rig.runtime.model.step_count == frozen
     count = len(h.joints)
     h.spin_for(0.2)
     assert len(h.joints) == count  # nothing published while paused
     assert h.call(h.pause, SetBool.Request(data=False)).success
-    assert h.spin_until(lambda: h.rig.model.step_count > frozen)
+    assert h.spin_until(lambda: h.rig.runtime.model.step_count > frozen)
     h.joints.clear()
     assert h.call(h.reset, Trigger.Request()).success
     assert h.spin_until(lambda: any(stamp(m) == 0.0 for m in h.joints))
@@ -293,16 +294,16 @@ def test_lockstep_pause_holds_command_until_resume(harness):
     assert h.spin_until(h.connected)
     assert h.call(h.pause, SetBool.Request(data=True)).success
     h.send("cmd_speed", 45.0)
-    assert h.spin_until(lambda: h.rig.model.speed_setpoint == 45.0)
-    assert h.rig.model.step_count == 0
+    assert h.spin_until(lambda: h.rig.runtime.model.speed_setpoint == 45.0)
+    assert h.rig.runtime.model.step_count == 0
     assert h.call(h.pause, SetBool.Request(data=False)).success
-    assert h.rig.model.step_count == 10
+    assert h.rig.runtime.model.step_count == 10
 
 
 def test_as_fast_as_possible_and_sim_time_on_the_rig(harness):
     h = harness(Parameter("real_time_factor", value=0.0), Parameter("use_sim_time", value=True))
     # The rig is the clock source: use_sim_time must not stall it.
-    assert h.spin_until(lambda: h.rig.model.time > 5.0)
+    assert h.spin_until(lambda: h.rig.runtime.model.time > 5.0)
     assert h.spin_until(lambda: len(h.clock) > 100)
     assert h.rig.diagnostics_values()["mode"] == "as_fast_as_possible"
     # Its own ROS clock follows the /clock it publishes.
@@ -318,7 +319,7 @@ def test_namespace_for_a_second_rig(harness):
     assert h.spin_until(lambda: len(h.joints) > 3 and len(h.floats["bit_speed"]) > 3)
     assert h.clock == []  # publish_clock: false
     assert h.call(h.pause, SetBool.Request(data=True)).success
-    assert h.rig.paused
+    assert h.rig.runtime.paused
 
 
 def test_parameter_overrides_like_a_params_file():
@@ -333,7 +334,7 @@ def test_parameter_overrides_like_a_params_file():
         assert node.get_parameter("friction.static_torque").value == 60000.0
         assert node.get_parameter("string.inertia").value == [2900.0, 388.0]
         assert node.config.rate_hz == 2000.0
-        assert node.effective_publish_rate == 100.0
+        assert node.runtime.publish_rate == 100.0
         node.destroy_node()
         for params, name in [
             ([Parameter("friction.static_torque", value="big")], "friction.static_torque"),
@@ -359,7 +360,7 @@ def test_commanded_run_equals_model_with_same_commands(harness):
     speeds = [50.0, 40.0, 30.0, 30.0, 60.0, 55.0, 50.0, 45.0]
     for i, s in enumerate(speeds):
         h.send("cmd_speed", s)
-        assert h.spin_until(lambda i=i: h.rig.gate.periods == i + 1)
+        assert h.spin_until(lambda i=i: h.rig.runtime.gate.periods == i + 1)
     cfg = RigConfig.from_params({"drive.mode": "pi_speed", "publish_rate_hz": 50.0})
     model = RigModel(cfg)
     for s in speeds:

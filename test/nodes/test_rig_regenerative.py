@@ -64,10 +64,10 @@ def test_reset_restores_the_cut_surface_bit_for_bit(regenerative):
     assert h.spin_until(lambda: len(h.joints) >= 1)  # the offered state at t = 0
     assert h.rig.config.values["bit.regenerative"]
     first = h.run(PERIODS)
-    surface = h.rig.model.surface
+    surface = h.rig.runtime.model.surface
     on_going = h.run(PERIODS)  # the same commands, continuing without a reset
     assert h.call(h.reset, Trigger.Request()).success
-    assert np.all(h.rig.model.surface == PRESET["well.hole_depth"])  # a flat bottom again
+    assert np.all(h.rig.runtime.model.surface == PRESET["well.hole_depth"])  # a flat bottom again
     again = h.run(PERIODS)
 
     assert len(first) == len(again) == len(on_going) == PERIODS

@@ -69,20 +69,20 @@ def test_values_implying_unbounded_work_or_overflow_are_rejected(rig, params, na
     assert "\n" not in result.reason
     # Nothing changed: a reset brings back the same model and it keeps stepping.
     assert h.call(h.reset, Trigger.Request()).success
-    assert h.spin_until(lambda: h.rig.model.step_count > 100)
-    assert not h.rig.fault and _finite(h.joints)
+    assert h.spin_until(lambda: h.rig.runtime.model.step_count > 100)
+    assert not h.rig.runtime.fault and _finite(h.joints)
 
 
 def test_a_failing_step_is_reported_and_reset_recovers(rig):
     h = rig(Parameter("real_time_factor", value=0.0))
-    assert h.spin_until(lambda: h.rig.model.step_count > 0)
-    real_run = h.rig.model.run
+    assert h.spin_until(lambda: h.rig.runtime.model.step_count > 0)
+    real_run = h.rig.runtime.model.run
 
     def broken(*args, **kw):
         raise RuntimeError("injected failure")
 
-    h.rig.model.run = broken
-    assert h.spin_until(lambda: h.rig.fault == "injected failure")
+    h.rig.runtime.model.run = broken
+    assert h.spin_until(lambda: h.rig.runtime.fault == "injected failure")
     h.diags.clear()
     assert h.spin_until(lambda: any(s.level == DiagnosticStatus.ERROR
                                     and "injected failure" in s.message
@@ -90,26 +90,27 @@ def test_a_failing_step_is_reported_and_reset_recovers(rig):
     # Still answering services and parameters while stopped.
     assert h.call(h.pause, SetBool.Request(data=False)).success
     assert h.rig.set_parameters([Parameter("drive.kp", value=40000.0)])[0].successful
-    h.rig.model.run = broken  # the parameter cleared the fault; fail again
-    assert h.spin_until(lambda: h.rig.fault == "injected failure")
-    h.rig.model.run = real_run
+    h.rig.runtime.model.run = broken  # the parameter cleared the fault; fail again
+    assert h.spin_until(lambda: h.rig.runtime.fault == "injected failure")
+    h.rig.runtime.model.run = real_run
     response = h.call(h.reset, Trigger.Request())
     assert response.success and "stepping resumed" in response.message
-    assert h.spin_until(lambda: h.rig.model.step_count > 1000)
-    assert not h.rig.fault and h.rig.faults == 2 and _finite(h.joints)
+    assert h.spin_until(lambda: h.rig.runtime.model.step_count > 1000)
+    assert not h.rig.runtime.fault and h.rig.runtime.faults == 2 and _finite(h.joints)
 
 
 def test_a_rejected_command_changes_nothing(rig):
     h = rig(Parameter("friction.bit_radius", value=10.0),
             Parameter("friction.stribeck_speed", value=0.01),
             Parameter("friction.wob", value=100.0))
-    before = (h.rig.model.wob, h.rig.model.friction_torques, h.rig.model.nsub)
+    model = h.rig.runtime.model
+    before = (model.wob, model.friction_torques, model.nsub)
     for value in (1e308, math.inf, -1.0, 1e8):  # 1e8 N is in range but needs too many substeps
         h.cmd["cmd_wob"].publish(Float64(data=value))
-    assert h.spin_until(lambda: h.rig.rejects.counts.get("cmd_wob", 0) == 4)
-    assert (h.rig.model.wob, h.rig.model.friction_torques, h.rig.model.nsub) == before
-    assert "substeps" in h.rig.rejects.last_reason
-    assert all(math.isfinite(x) for x in h.rig.model.friction_torques)
+    assert h.spin_until(lambda: h.rig.runtime.rejects.counts.get("cmd_wob", 0) == 4)
+    assert (model.wob, model.friction_torques, model.nsub) == before
+    assert "substeps" in h.rig.runtime.rejects.last_reason
+    assert all(math.isfinite(x) for x in h.rig.runtime.model.friction_torques)
 
 
 def test_torque_commands_cannot_overflow_the_state(rig):
@@ -118,10 +119,11 @@ def test_torque_commands_cannot_overflow_the_state(rig):
             Parameter("real_time_factor", value=0.0))
     h.cmd["cmd_torque"].publish(Float64(data=1e308))
     h.cmd["cmd_torque"].publish(Float64(data=1e8))
-    assert h.spin_until(lambda: h.rig.rejects.counts.get("cmd_torque", 0) == 1
-                        and h.rig.model.torque_command == 1e8)
-    assert h.spin_until(lambda: h.rig.model.time > 20.0)
-    assert not h.rig.fault and np.isfinite(h.rig.model.state).all() and _finite(h.joints)
+    assert h.spin_until(lambda: h.rig.runtime.rejects.counts.get("cmd_torque", 0) == 1
+                        and h.rig.runtime.model.torque_command == 1e8)
+    assert h.spin_until(lambda: h.rig.runtime.model.time > 20.0)
+    assert not h.rig.runtime.fault and np.isfinite(h.rig.runtime.model.state).all()
+    assert _finite(h.joints)
 
 
 def test_wob_commands_on_a_large_chain_solve_no_eigenproblem(rig, monkeypatch):
@@ -139,10 +141,10 @@ def test_wob_commands_on_a_large_chain_solve_no_eigenproblem(rig, monkeypatch):
     values = [90_000.0 + 100.0 * i for i in range(100)]
     for value in values + [values[-1]] * 20:  # a flood, then repeats of the last value
         h.cmd["cmd_wob"].publish(Float64(data=value))
-    assert h.spin_until(lambda: h.rig.model.wob == values[-1])
+    assert h.spin_until(lambda: h.rig.runtime.model.wob == values[-1])
     h.spin_for(0.3)
     assert solves == []
-    assert h.rig.rejects.total == 0 and not h.rig.fault
+    assert h.rig.runtime.rejects.total == 0 and not h.rig.runtime.fault
 
 
 def test_integers_set_over_the_service_become_doubles(rig):
@@ -153,7 +155,7 @@ def test_integers_set_over_the_service_become_doubles(rig):
     assert [r.successful for r in results] == [True, True, False]
     value = h.rig.get_parameter("drive.speed_setpoint")
     assert value.type_ == Parameter.Type.DOUBLE and value.value == 30.0
-    assert h.rig.model.speed_setpoint == 30.0
+    assert h.rig.runtime.model.speed_setpoint == 30.0
     assert list(h.rig.get_parameter("string.ground_damping").value) == [18.0, 20.0]
     # A string where a double is declared is still refused, and an integer that does not
     # convert exactly stays an integer (and is refused).
@@ -171,10 +173,10 @@ def test_a_bad_survey_on_a_running_rig_is_rejected_and_changes_nothing(rig, para
     preset = load_param_file(str(Path(__file__).parents[2] / "config" /
                                  "drilling_build_hold.yaml"))
     h = rig(*(Parameter(k, value=v) for k, v in preset.items()))
-    assert h.spin_until(lambda: h.rig.model.step_count > 10)
+    assert h.spin_until(lambda: h.rig.runtime.model.step_count > 10)
     result = h.rig.set_parameters([param])[0]
     assert not result.successful and "survey" in result.reason, result.reason
     assert "\n" not in result.reason
     assert h.call(h.reset, Trigger.Request()).success
-    assert h.spin_until(lambda: h.rig.model.step_count > 100)
-    assert not h.rig.fault and _finite(h.joints)
+    assert h.spin_until(lambda: h.rig.runtime.model.step_count > 100)
+    assert not h.rig.runtime.fault and _finite(h.joints)

@@ -89,7 +89,7 @@ def test_lockstep_readings_are_the_simulate_bag_bit_for_bit(sensor_rig, tmp_path
         h.period({"cmd_speed": 50.0}, (k + 1) / 100.0)
     h.spin_for(0.3)
     cfg = RigConfig.from_params({**VIEW, "publish_rate_hz": 100.0})
-    bag = OutputBag(tmp_path / "bag", view=cfg.sensors.topics())
+    bag = OutputBag(tmp_path / "bag", instruments=cfg.sensors.topics())
     simulate(cfg, duration, 100.0, bag=bag)
     bag.close()
     recorded = {t: [] for t in h.values}

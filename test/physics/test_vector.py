@@ -57,4 +57,4 @@ def test_a_batch_takes_only_rigs_of_its_drive_and_chain():
     with pytest.raises(ValueError, match="drive"):
         batch.load(1, _models("torque", [6.7e5])[0])
     with pytest.raises(ValueError, match="torsional"):
-        RigModel(RigConfig.from_params({"axial.enabled": True})).kernel_inputs()
+        RigModel(RigConfig.from_params({**BASE, "axial.enabled": True})).kernel_inputs()

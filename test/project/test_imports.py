@@ -29,6 +29,10 @@ SELF_CONTAINED = {
 }
 #: Layers that must not import the ones listed (by prefix).
 FORBIDDEN = {
+    # The rig runtime sits above physics and the bag, below everything that drives a rig.
+    "drill_sim_ros.runtime": ("drill_sim_ros.control", "drill_sim_ros.sweep",
+                              "drill_sim_ros.envs", "drill_sim_ros.nodes", "drill_sim_ros.cli",
+                              "drill_sim_ros.demo", "drill_sim_ros.simulate"),
     "drill_sim_ros.control": ("drill_sim_ros.nodes", "drill_sim_ros.cli", "drill_sim_ros.demo"),
     "drill_sim_ros.sweep": ("drill_sim_ros.nodes", "drill_sim_ros.cli", "drill_sim_ros.demo"),
     # The learning environments sit above physics and control, beside the sweeps.
@@ -36,12 +40,13 @@ FORBIDDEN = {
                            "drill_sim_ros.sweep"),
 }
 #: The layers below the environments never import them (nor gymnasium, checked below).
-BELOW_ENVS = ("drill_sim_ros.physics", "drill_sim_ros.bag", "drill_sim_ros.control",
+BELOW_ENVS = ("drill_sim_ros.physics", "drill_sim_ros.bag", "drill_sim_ros.runtime",
+              "drill_sim_ros.control",
               "drill_sim_ros.sweep", "drill_sim_ros.nodes", "drill_sim_ros.cli")
 #: Modules the offline tools (``drill-sim``, the sweeps) load, and the nodes package's own
 #: ``__init__``: importing any of them must load no ROS module (checked below).
 ROS_FREE = {"drill_sim_ros.rig_parameters", "drill_sim_ros.cli", "drill_sim_ros.sweep",
-            "drill_sim_ros.nodes"}
+            "drill_sim_ros.nodes", "drill_sim_ros.runtime"}
 #: The only layers that import ROS 2 (rclpy and the message, service and index packages).
 ROS_LAYERS = ("drill_sim_ros.nodes", "drill_sim_ros.demo")
 ROS = {"rclpy", "rosidl_runtime_py", "ament_index_python", "launch", "launch_ros",
@@ -140,12 +145,13 @@ def _where(source: str, targets: Iterable[str]) -> str:
 
 
 def test_the_walk_sees_the_package():
-    assert {"drill_sim_ros.physics.config", "drill_sim_ros.nodes.rig",
+    assert {"drill_sim_ros.physics.config", "drill_sim_ros.nodes.rig", "drill_sim_ros.runtime.rig",
             "drill_sim_ros.demo.cli", "drill_sim_ros.bag.reader"} <= set(MODULES)
     graph = _graph()
     assert "drill_sim_ros.physics.config" in graph["drill_sim_ros.rig_parameters"]
     assert "drill_sim_ros.physics" in graph["drill_sim_ros.nodes.rig"]
     assert "drill_sim_ros.topics" in graph["drill_sim_ros.nodes.rig"]  # from .. import topics
+    assert "drill_sim_ros.runtime" in graph["drill_sim_ros.nodes.rig"]
 
 
 def test_the_cycle_check_finds_a_cycle():
