@@ -12,9 +12,10 @@ import numpy as np
 from gymnasium import spaces
 
 from ..paramfile import load_param_file
-from ..physics import AXIAL_COLUMN, Commands, RigModel
+from ..physics import AXIAL_COLUMN, Commands
 from ..physics.errors import ConfigError, StateError
 from ..rig_parameters import RigSettings
+from ..runtime import Rig
 from .render import Traces
 
 __all__ = ["OBSERVED", "AutoDrillerEnv", "preset_path"]
@@ -122,11 +123,12 @@ class AutoDrillerEnv(gym.Env):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / control_dt)}
         self._traces = Traces(_TRACES, 20.0, METRIC_RATE) if render_mode else None
-        self.model = RigModel(self.config)
+        self.rig = Rig(self.config)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        out = np.asarray(self.model.reset(self.config))
+        self.rig.reset()
+        out = np.asarray(self.rig.outputs())
         self._off_bottom = float(out[AXIAL_COLUMN["hook_load"]])
         self._depth0 = float(out[AXIAL_COLUMN["hole_depth"]])
         self._stuck_for = 0.0
@@ -144,11 +146,12 @@ class AutoDrillerEnv(gym.Env):
     def step(self, action):
         low, high = self.action_space.low, self.action_space.high
         block, speed = np.clip(np.asarray(action, dtype=float).reshape(2), low, high)
+        self.rig.command("action", Commands(block_speed=float(block),
+                                            speed_setpoint=float(speed)))
         try:
-            rows = self.model.run(self.steps, every=self.every, commands=Commands(
-                block_speed=float(block), speed_setpoint=float(speed)))
+            rows = self.rig.run(self.steps, self.every)
         except StateError as exc:
-            out = np.asarray(self.model.outputs())
+            out = np.asarray(self.rig.model.outputs())  # at the last finite state
             return self._observe(out), -10.0, True, False, {"fault": str(exc)}
         if self._traces is not None:
             self._trace(rows)
