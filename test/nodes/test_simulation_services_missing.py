@@ -20,7 +20,7 @@ class _Logger:
         self.lines.append(text)
 
 
-class _Rig:
+class _Node:
     def __init__(self):
         self.logger = _Logger()
 
@@ -36,10 +36,10 @@ def without_interfaces(monkeypatch):
 
 
 def test_attach_warns_once_and_serves_nothing(without_interfaces):
-    rig = _Rig()
-    assert simulation_services.attach(rig) is None
-    assert len(rig.logger.lines) == 1
-    line = rig.logger.lines[0]
+    node = _Node()
+    assert simulation_services.attach(node, rig=None) is None
+    assert len(node.logger.lines) == 1
+    line = node.logger.lines[0]
     assert "\n" not in line
     assert line.startswith("simulation_interfaces is not installed")
     assert "make venv" in line
