@@ -282,12 +282,13 @@ class Rig:
 
     def banner(self) -> str:
         """One line: timing mode, rates, the chain and the drive."""
-        v = self._settings.values
-        mode = ("lockstep" if self._lockstep else "as fast as possible"
-                if v["real_time_factor"] == 0 else f"real time x{v['real_time_factor']:g}")
-        return (f"{mode}; {v['rate_hz']:g} Hz steps, outputs every {self._k} steps "
-                f"({self.publish_rate:g} Hz); {len(self.config.chain.inertia)} "
-                f"inertias ({v['string.model']}), drive {v['drive.mode']}")
+        with self._lock:
+            v = self._settings.values
+            mode = ("lockstep" if self._lockstep else "as fast as possible"
+                    if v["real_time_factor"] == 0 else f"real time x{v['real_time_factor']:g}")
+            return (f"{mode}; {v['rate_hz']:g} Hz steps, outputs every {self._k} steps "
+                    f"({self.publish_rate:g} Hz); {len(self.config.chain.inertia)} "
+                    f"inertias ({v['string.model']}), drive {v['drive.mode']}")
 
     # ------------------------------------------------------------------ stepping
     def run(self, n_steps: int, every: int | None = None) -> np.ndarray:
