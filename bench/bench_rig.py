@@ -60,7 +60,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from drill_sim_ros.nodes.main import make_executor
-from drill_sim_ros.nodes.rig import RT_PRIORITY
+from drill_sim_ros.runtime.rig import RT_PRIORITY
 
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 QOS = QoSProfile(depth=1000)
