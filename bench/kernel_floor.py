@@ -27,7 +27,7 @@ from numba import njit
 from drill_sim_ros.physics import RigConfig
 from drill_sim_ros.physics.batch import steady_state
 from drill_sim_ros.physics.friction import flat_ratio
-from drill_sim_ros.physics.integrator import _copy, _rk4_two
+from drill_sim_ros.physics.integrator import _rk4_two, copy_vector
 from drill_sim_ros.physics.model import RigModel
 
 #: Table 1's Ma and M0, and the bit speed beyond which the Stribeck term is M0 exactly
@@ -62,7 +62,7 @@ def _minimal(n, h, th_td, th_b):
 def _register(x, n, h, inertia, stiffness, damping, ground, fr, drive, ctl, trial):
     for _ in range(n):
         _rk4_two(x, h, 1, inertia, stiffness, damping, ground, fr, drive, ctl, trial)
-        _copy(trial, x)
+        copy_vector(trial, x)
     return x[3]
 
 

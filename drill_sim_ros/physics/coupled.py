@@ -54,12 +54,12 @@ from .integrator import (
     MAX_H_LAMBDA,
     N_OUT,
     THETA_TOLERANCE,
-    _copy,
-    _ended,
-    _rhs,
     bit_load,
+    copy_vector,
     illinois_bracket,
     illinois_point,
+    mode_ended,
+    torsion_rhs,
     write_outputs,
 )
 from .motor import (
@@ -304,13 +304,13 @@ def _write_hydraulics(x, modes, n, stiffness, hyd, row):
 @njit(cache=True, _nrt=False, inline="always")
 def _rhs_coupled(x, modes, inertia, stiffness, damping, ground, fr, drive, ctl, mass, kax,
                  cax, gravity, normal, radius, ax, surface, path, hyd, dx):
-    """dx/dt: torsion (integrator._rhs), wall friction, axial chain, block and hole (with
+    """dx/dt: torsion (integrator.torsion_rhs), wall friction, axial chain, block and hole (with
     the delay the hole changes at whole steps, ``regenerative.sweep``), and with hydraulics
     the rotor and the standpipe pressure."""
     n = inertia.shape[0]
     mode = modes[TORSION]
     w = _loads(x, modes[CONTACT], n, fr, ax, surface)
-    _rhs(x, x[2 * n - 1], mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx)
+    torsion_rhs(x, x[2 * n - 1], mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx)
     u, v = 2 * n + 1, 3 * n + 1
     mu = ax[A_MUW]
     vreg2 = ax[A_VREG] * ax[A_VREG]
@@ -423,7 +423,7 @@ def _over(ev, which, modes):
     """Whether event value ``ev`` means the mode has ended."""
     if which != TORSION:
         return ev < 0.0
-    return _ended(ev, modes[TORSION])
+    return mode_ended(ev, modes[TORSION])
 
 
 @njit(cache=True, _nrt=False)
@@ -466,7 +466,7 @@ def _locate(x, h, which, f0, f1, modes, inertia, stiffness, damping, ground, fr,
         f = _event(probe, which, modes, stiffness, damping, fr, ax, surface, hyd, n)
         ended = _over(f, which, modes)
         if ended:
-            _copy(probe, trial)
+            copy_vector(probe, trial)
         lo, flo, hi, fhi, side = illinois_bracket(theta, f, ended, lo, flo, hi, fhi, side)
         if ended and f == 0.0:
             break
@@ -561,13 +561,13 @@ def advance_coupled(x, modes, inertia, stiffness, damping, ground, fr, drive, ct
                                         work, other, probe)
                         if theta < best:
                             best, first = theta, which
-                            _copy(other, work[8])
+                            copy_vector(other, work[8])
                 if first < 0:
-                    _copy(trial, x)
+                    copy_vector(trial, x)
                     break
                 events += 1
                 if best > 0.0:
-                    _copy(work[8], x)
+                    copy_vector(work[8], x)
                     remaining *= 1.0 - best
                 _switch(x, first, modes, stiffness, damping, fr, ax, surface, hyd, n)
         _sweep(phi0, u0, x, n, ax, surface)

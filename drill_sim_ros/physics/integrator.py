@@ -74,7 +74,7 @@ THETA_TOLERANCE = 1e-13
 
 
 @njit(cache=True, _nrt=False)
-def _copy(src, dst):
+def copy_vector(src, dst):
     """dst[:] = src, element by element (a slice copy would need numba's runtime)."""
     for j in range(src.shape[0]):
         dst[j] = src[j]
@@ -119,7 +119,7 @@ def _bit_acceleration(spring, wb, mode, jb, gb, fr):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _rhs(x, wb, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx):
+def torsion_rhs(x, wb, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx):
     """dx/dt in mode ``mode``: eq. (6) generalised to N springs; returns the bit's
     acceleration. ``wb`` is x's bit speed, passed in a register: the friction's chain of
     divisions and exp from one RK4 stage to the next is the step's critical path, and a
@@ -146,22 +146,22 @@ def _rhs(x, wb, mode, inertia, stiffness, damping, ground, fr, drive, ctl, dx):
 def _rk4(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, work, out):
     """One classical RK4 step of length ``h`` from ``x`` into ``out`` (work: 5 rows). The
     bit speed of each stage's state is computed again in a register, the same operations
-    as the stage loop's (``_rhs``)."""
+    as the stage loop's (``torsion_rhs``)."""
     m = x.shape[0]
     w = m - 2  # the bit speed's index
     k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
-    a = _rhs(x, x[w], mode, inertia, stiffness, damping, ground, fr, drive, ctl, k1)
+    a = torsion_rhs(x, x[w], mode, inertia, stiffness, damping, ground, fr, drive, ctl, k1)
     for j in range(m):
         tmp[j] = x[j] + 0.5 * h * k1[j]
-    a = _rhs(tmp, x[w] + 0.5 * h * a, mode, inertia, stiffness, damping, ground, fr, drive,
+    a = torsion_rhs(tmp, x[w] + 0.5 * h * a, mode, inertia, stiffness, damping, ground, fr, drive,
              ctl, k2)
     for j in range(m):
         tmp[j] = x[j] + 0.5 * h * k2[j]
-    a = _rhs(tmp, x[w] + 0.5 * h * a, mode, inertia, stiffness, damping, ground, fr, drive,
+    a = torsion_rhs(tmp, x[w] + 0.5 * h * a, mode, inertia, stiffness, damping, ground, fr, drive,
              ctl, k3)
     for j in range(m):
         tmp[j] = x[j] + h * k3[j]
-    _rhs(tmp, x[w] + h * a, mode, inertia, stiffness, damping, ground, fr, drive, ctl, k4)
+    torsion_rhs(tmp, x[w] + h * a, mode, inertia, stiffness, damping, ground, fr, drive, ctl, k4)
     for j in range(m):
         out[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
@@ -174,7 +174,7 @@ def _chain_two(inertia, stiffness, damping, ground):
 
 @njit(cache=True, _nrt=False)
 def _rhs_two(p0, p1, w0, w1, z, mode, j0, j1, k, c, g0, g1, fr, drive, ctl):
-    """``_rhs`` for two inertias with the state (phi_0, phi_1, w_0, w_1, z) in registers:
+    """``torsion_rhs`` for two inertias with the state (phi_0, phi_1, w_0, w_1, z) in registers:
     the same operations in the same order (so the same bits); returns
     (dphi_0, dphi_1, dw_0, dw_1, dz). A call in numba's IR, which LLVM inlines where the
     stages call it, so the pair kernel's two cases still interleave; numba compiles it
@@ -284,7 +284,7 @@ def _event(x, mode, stiffness, damping, n, static):
 
 
 @njit(cache=True, _nrt=False)
-def _ended(ev, mode):
+def mode_ended(ev, mode):
     """Whether event value ``ev`` means the mode has ended (the stick limit is |M_e| > Ma)."""
     return ev <= 0.0 if mode != 0 else ev < 0.0
 
@@ -312,9 +312,9 @@ def _locate(x, h, f0, f1, mode, inertia, stiffness, damping, ground, fr, drive, 
         _event_substep(x, theta * h, mode, inertia, stiffness, damping, ground, fr, drive,
                        ctl, stages, probe)
         f = _event(probe, mode, stiffness, damping, n, fr[F_STATIC])
-        ended = _ended(f, mode)
+        ended = mode_ended(f, mode)
         if ended:
-            _copy(probe, trial)
+            copy_vector(probe, trial)
         lo, flo, hi, fhi, side = illinois_bracket(theta, f, ended, lo, flo, hi, fhi, side)
         if ended and f == 0.0:
             break
@@ -459,7 +459,7 @@ def _step_start(x, mode, stiffness, damping, n, static, drive, ctl):
     if drive == IDEAL_SPEED:
         ctl[C_JUMP] = ctl[C_SPEED] - x[n]
         x[n] = ctl[C_SPEED]
-    if mode == 0 and _ended(_event(x, mode, stiffness, damping, n, static), mode):
+    if mode == 0 and mode_ended(_event(x, mode, stiffness, damping, n, static), mode):
         mode = _next_mode(x, mode, stiffness, damping, n, static)
     return mode
 
@@ -471,10 +471,10 @@ def _accept(x, h, mode, inertia, stiffness, damping, ground, fr, drive, ctl, sta
     take it into ``x``, or if the mode ended inside it, locate the events
     (``_substep_events``); returns the mode."""
     f1 = _event(trial, mode, stiffness, damping, inertia.shape[0], fr[F_STATIC])
-    if _ended(f1, mode):
+    if mode_ended(f1, mode):
         return _substep_events(x, h, f1, mode, inertia, stiffness, damping, ground, fr,
                                drive, ctl, stages, trial, probe)
-    _copy(trial, x)
+    copy_vector(trial, x)
     return mode
 
 
@@ -489,13 +489,13 @@ def _substep_events(x, h, f1, mode, inertia, stiffness, damping, ground, fr, dri
     remaining = h
     for _ in range(MAX_EVENTS_PER_SUBSTEP):
         f0 = _event(x, mode, stiffness, damping, n, static)
-        if _ended(f0, mode) or f0 == 0.0:
+        if mode_ended(f0, mode) or f0 == 0.0:
             # The mode cannot even start here: decide again from this state.
             mode = _next_mode(x, mode, stiffness, damping, n, static)
         else:
             theta = _locate(x, remaining, f0, f1, mode, inertia, stiffness, damping, ground,
                             fr, drive, ctl, stages, trial, probe)
-            _copy(trial, x)
+            copy_vector(trial, x)
             mode = _next_mode(x, mode, stiffness, damping, n, static)
             remaining *= 1.0 - theta
             if not remaining > 0.0:
@@ -503,9 +503,9 @@ def _substep_events(x, h, f1, mode, inertia, stiffness, damping, ground, fr, dri
         _event_substep(x, remaining, mode, inertia, stiffness, damping, ground, fr, drive,
                        ctl, stages, trial)
         f1 = _event(trial, mode, stiffness, damping, n, static)
-        if not _ended(f1, mode):
+        if not mode_ended(f1, mode):
             break
-    _copy(trial, x)
+    copy_vector(trial, x)
     return mode
 
 
