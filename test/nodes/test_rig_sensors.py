@@ -1,4 +1,4 @@
-"""The rig's view over topics (``sensors.enabled``, lockstep): the readings a lockstep rig
+"""The rig's instruments over topics (``sensors.enabled``, lockstep): the readings a lockstep rig
 publishes are those ``drill-sim simulate`` records, bit for bit; and the Z-torque law and
 the auto-driller do their jobs on ``measurements: surface`` with the default sensors."""
 
@@ -25,7 +25,7 @@ VIEW = {"sensors.enabled": True, "sensors.seed": 5, "telemetry.bit_rate": 6.0}
 
 
 class SensorRig(LockstepRig):
-    """A lockstep rig with its view on; every reading goes to ``values`` and, stamped with
+    """A lockstep rig with its instruments on; every reading goes to ``values`` and, stamped with
     the period it came with, to ``estimator`` (the controller's surface measurements)."""
 
     def __init__(self, preset, commands, **changes):
@@ -159,7 +159,7 @@ def test_autodriller_holds_wob_on_surface_measurements_over_topics(sensor_rig):
     assert h.joints[-1].position[3] - h.joints[0].position[3] > 1.0  # it drills
 
 
-def test_reset_restarts_the_view_with_new_parameters(sensor_rig):
+def test_reset_restarts_the_instruments_with_new_parameters(sensor_rig):
     from rclpy.parameter import Parameter
     from std_srvs.srv import Trigger
 
@@ -178,9 +178,9 @@ def test_reset_restarts_the_view_with_new_parameters(sensor_rig):
     h.spin_for(0.3)
     cfg = RigConfig.from_params({**VIEW, "sensors.seed": 9})
     model = RigModel(cfg)
-    view = Instruments(cfg)
-    view.start(model.outputs())
-    view.run(model, 1000, 10)
-    want = [v for t, topic, v in view.take() if topic == "surface/string_torque" and t > 0]
+    instruments = Instruments(cfg)
+    instruments.start(model.outputs())
+    instruments.run(model, 1000, 10)
+    want = [v for t, topic, v in instruments.take() if topic == "surface/string_torque" and t > 0]
     got = h.values["surface/string_torque"]
     assert got[len(got) - len(want):] == want and len(got) - len(want) in (0, 1)

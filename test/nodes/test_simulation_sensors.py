@@ -1,4 +1,4 @@
-"""The rig's view through the standard simulator interface: steps taken with StepSimulation,
+"""The rig's instruments through the standard simulator interface: steps taken with StepSimulation,
 in odd numbers, give the readings of a continuous offline run, bit for bit."""
 
 import os
@@ -48,10 +48,10 @@ def test_stepped_readings_are_the_offline_ones(tmp_path):
         proc.wait(timeout=30)
     cfg = RigConfig.from_params(VIEW)
     model = RigModel(cfg)
-    view = Instruments(cfg)
-    view.start(model.outputs())
-    view.run(model, 1000, 10)
-    want = [v for t, topic, v in view.take() if topic == "surface/string_torque" and t > 0]
+    instruments = Instruments(cfg)
+    instruments.start(model.outputs())
+    instruments.run(model, 1000, 10)
+    want = [v for t, topic, v in instruments.take() if topic == "surface/string_torque" and t > 0]
     got = c.floats["surface/string_torque"]
     assert len(got) - len(want) in (0, 1)  # the reading at t = 0 of the stop's reset
     assert got[len(got) - len(want):] == want  # == on floats
