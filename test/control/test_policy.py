@@ -84,10 +84,12 @@ def test_the_nodes_page_lists_every_policy_parameter_with_its_default():
     from pathlib import Path
 
     from drill_sim_ros.control.policy import POLICY_PARAMETERS
+    from drill_sim_ros.paramspec import markdown_table
 
     text = (Path(__file__).resolve().parents[2] / "docs" / "nodes.md").read_text()
     section = text.split("## `policy`", 1)[1].split("\n## ", 1)[0]
+    assert markdown_table(POLICY_PARAMETERS) in section
+    rows = [row for row in section.splitlines() if row.startswith("| `")]
     for spec in POLICY_PARAMETERS:
-        default = {"": "(required)", False: "false", True: "true"}.get(spec.default,
-                                                                        str(spec.default))
-        assert f"| `{spec.name}` | {spec.kind} | {default} |" in section, spec.name
+        assert any(row.startswith(f"| `{spec.name}` ") and f"| {spec.kind} |" in row
+                   for row in rows), spec.name
