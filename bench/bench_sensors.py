@@ -1,4 +1,4 @@
-"""The rig's CPU with its view on (``sensors.enabled``) against off, at 1 kHz. One JSON
+"""The rig's CPU with its instruments on (``sensors.enabled``) against off, at 1 kHz. One JSON
 object.
 
     python bench/bench_sensors.py [--quick] [--seconds S] [--pairs N] [--results FILE]

@@ -281,18 +281,18 @@ def test_simulate_records_the_rigs_view_with_sensors_enabled(tmp_path):
     rig = yaml.safe_load(PAPER.read_text())
     rig["rig"]["ros__parameters"].update({"sensors.enabled": True, "sensors.seed": 3,
                                           "telemetry.bit_rate": 10.0})
-    config = tmp_path / "view.yaml"
+    config = tmp_path / "instruments.yaml"
     config.write_text(yaml.safe_dump(rig))
     # a record rate (20 Hz) below the sensors' 50 Hz: the readings are all there anyway
     assert main(["simulate", str(config), "--duration", "20", "--record-rate", "20",
                  "--out", str(tmp_path / "bag")]) == 0
     cfg = RigConfig.from_params(load_param_file(config))
     model = RigModel(cfg)
-    view = Instruments(cfg)
-    view.start(model.outputs())
-    view.run(model, 20_000, 1)
+    instruments = Instruments(cfg)
+    instruments.start(model.outputs())
+    instruments.run(model, 20_000, 1)
     want: dict[str, list[tuple[int, float]]] = {}
-    for t, topic, value in view.take():
+    for t, topic, value in instruments.take():
         want.setdefault("/" + topic, []).append((round(t * 1e9), value))
     got: dict[str, list[tuple[int, float]]] = {}
     with AnyReader([tmp_path / "bag"]) as reader:

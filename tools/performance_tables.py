@@ -302,7 +302,7 @@ def _foxglove(r: Results) -> list[Row]:
 
 
 def _sensors(r: Results) -> list[Row]:
-    """The rig's view against none (a results file from before bench_sensors has no row)."""
+    """The rig's instruments against none (a results file from before bench_sensors has no row)."""
     base = "results.sensors.presets"
     if not r.listed(f"{base}.drilling_motor.ratio_on_over_off"):
         return []

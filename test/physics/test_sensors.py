@@ -141,14 +141,14 @@ def test_pumps_off_no_frames():
 def readings(config, chunks, every=10, seconds=40.0):
     """The exact rows at ``every`` steps and every reading, stepping in ``chunks``."""
     model = RigModel(config)
-    view = Instruments(config)
-    view.start(model.outputs())
+    instruments = Instruments(config)
+    instruments.start(model.outputs())
     rows, left, rng = [], round(seconds * config.rate_hz), random.Random(3)
     while left:
         n = min(left, chunks(rng))
-        rows.append(view.run(model, n, every))
+        rows.append(instruments.run(model, n, every))
         left -= n
-    return np.concatenate(rows), view.take()
+    return np.concatenate(rows), instruments.take()
 
 
 def test_readings_do_not_depend_on_the_step_grouping():
