@@ -51,12 +51,13 @@ coverage: venv
 	@COVERAGE_FILE=$(CURDIR)/build/coverage/.coverage $(PY) -m coverage report | tail -1
 
 # The edit loop: lint, then the unit tests of the pure core (physics, bag, control, envs,
-# runtime, sweep, wits, the command line, pacing, diagnostics, docstring examples, history words): no
-# ROS graph, no colcon, no subprocess (a sweep's local worker pool aside). Tests marked slow
+# runtime, sweep, wits, the command line, pacing, diagnostics, docstring examples, history
+# words): no ROS graph, no colcon, no subprocess (a sweep's local worker pool aside). Tests marked slow
 # (they start other programs or a Dask cluster) are left to `make test`.
 CHECK_TESTS := test/physics test/bag test/control test/envs test/runtime test/sweep test/wits \
                test/test_cli.py test/test_cli_robustness.py test/test_pacing.py \
-               test/test_diagnostics.py test/test_paramfile.py test/project/test_doctests.py test/project/test_no_history.py
+               test/test_diagnostics.py test/test_paramfile.py test/project/test_doctests.py \
+               test/project/test_no_history.py
 
 check: lint
 	$(PY) -m pytest -n $(JOBS) --dist worksteal -m "not slow and not exhaustive" $(CHECK_TESTS)
