@@ -83,7 +83,9 @@ def test_delta_p_loop_tags_bottom_holds_the_setpoint_and_drills_5_m():
 
 
 def test_too_much_wob_stalls_the_motor_the_diagnostics_say_so_and_lifting_off_restarts_it():
-    a, _, drilling = run(200.0, {"hoist_mode": "autodriller", "wob_setpoint": 250e3,
+    # The rig's diagnostics come once per wall second, 20 s of sim time at RTF: the 40 s after
+    # 180 s hold at least one whatever their phase.
+    a, _, drilling = run(220.0, {"hoist_mode": "autodriller", "wob_setpoint": 250e3,
                                  "rop_limit": 0.1, "block_speed_limit": 0.05},
                          at=[(120.0, "controller", {"wob_setpoint": 0.0})])
     t, wob, rotor = a[:, 0], a[:, 3], a[:, 4]
